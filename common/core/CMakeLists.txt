@@ -1,0 +1,5 @@
+add_library(dcalnet_core INTERFACE)
+add_library(dcalnet::core ALIAS dcalnet_core)
+target_include_directories(dcalnet_core INTERFACE ${PROJECT_SOURCE_DIR}/common)
+target_link_libraries(dcalnet_core INTERFACE Eigen3::Eigen)
+target_compile_features(dcalnet_core INTERFACE cxx_std_20)

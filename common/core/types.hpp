@@ -1,0 +1,27 @@
+#pragma once
+// Linear-algebra types shared by every dcalnet library.
+//
+// Sizes are dynamic (so a second arm with other n, r can be added without touching the laws) but
+// bounded: Eigen stores them inline, so the 1 kHz loop never touches the heap.
+#include <Eigen/Dense>
+
+namespace dcalnet {
+
+inline constexpr int kMaxJoints = 6;   ///< upper bound on n
+inline constexpr int kMaxParams = 16;  ///< upper bound on r
+
+/// Joint-space vector (positions, velocities, torques), n entries.
+using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxJoints, 1>;
+/// Parameter vector Θ, r entries.
+using ParamVec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxParams, 1>;
+/// Regressor W (n×r), row-major as it travels in the DCAL table.
+using Regressor =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, kMaxJoints, kMaxParams>;
+/// n×n joint-space matrix (inertia M, Christoffel matrices Nⁱ, gains).
+using JointMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxJoints, kMaxJoints>;
+/// r×r parameter-space matrix (adaptation gain K, Gram matrices ∫WᵀW).
+using ParamMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxParams, kMaxParams>;
+
+}  // namespace dcalnet

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# deploy/test.sh — sets up, builds (warnings as errors) and passes the whole test suite.
+#   ./deploy/test.sh            release build in build/, all tests (DDS tests under netguard)
+#   DCALNET_SANITIZE=1 ./deploy/test.sh   ASan+UBSan build in build-asan/, unit tests only
+set -euo pipefail
+top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$top"
+
+"$top/deploy/setup.sh"
+
+jobs="${DCALNET_JOBS:-$(nproc)}"
+if [ "${DCALNET_SANITIZE:-0}" = 1 ]; then
+  bdir="${DCALNET_BUILD_DIR:-build-asan}"
+  cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DDCALNET_WERROR=ON -DDCALNET_SANITIZE=ON \
+        -DDCALNET_BUILD_DDS=OFF -DDCALNET_BUILD_BENCH=OFF
+  cmake --build "$bdir" -j "$jobs"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir "$bdir" -L unit --output-on-failure -j "$jobs"
+  exit 0
+fi
+
+bdir="${DCALNET_BUILD_DIR:-build}"
+cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDCALNET_WERROR=ON
+cmake --build "$bdir" -j "$jobs"
+
+# Pure tests first, then everything that opens a socket under netguard (fails if one UDP datagram
+# tries to leave loopback). netguard lives in the workplace's shared/ beside the checkout.
+ctest --test-dir "$bdir" -LE 'dds|system' --output-on-failure -j "$jobs"
+guard="${DCALNET_NETGUARD:-$top/../shared/tools/netguard}"
+if [ -x "$guard" ] && [ "$(id -u)" -eq 0 ]; then
+  "$guard" ctest --test-dir "$bdir" -L 'dds|system' --output-on-failure
+else
+  echo "test.sh: netguard not available ($guard) or not root: running DDS tests unguarded" >&2
+  ctest --test-dir "$bdir" -L 'dds|system' --output-on-failure
+fi
