@@ -27,7 +27,8 @@ struct TorqueCommandMsg {
   std::string law;               ///< "eccl" | "ecal" | "dccl" | "dcal"
 };
 
-/// A chunk of a run's DCAL table; a whole table travels as many chunks.
+/// A chunk of a run's DCAL table; a whole table travels as many chunks. Keyed by
+/// (table_id, first_row) so that transient-local keep-last-1 per instance keeps every chunk.
 struct TableChunkMsg {
   std::uint32_t table_id = 0;    ///< key
   std::uint32_t version = 0;

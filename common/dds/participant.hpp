@@ -76,14 +76,13 @@ class Reader {
   virtual QosProfile effective_qos() const = 0;
 };
 
-/// Every topic type the adapter carries (one IDL struct each).
+/// Every topic type the adapter carries (one IDL struct each), as an X-macro.
+#define DCALNET_DDS_TOPIC_TYPES(X)                                                        \
+  X(JointStateMsg) X(TorqueCommandMsg) X(TableChunkMsg) X(ParamEstimateMsg) X(PlantTruthMsg) \
+  X(AdaptationStatusMsg) X(LinkStatsMsg) X(HeartbeatMsg) X(ExperimentControlMsg)
+
 template <class T>
-inline constexpr bool is_topic_type_v =
-    std::is_same_v<T, JointStateMsg> || std::is_same_v<T, TorqueCommandMsg> ||
-    std::is_same_v<T, TableChunkMsg> || std::is_same_v<T, ParamEstimateMsg> ||
-    std::is_same_v<T, PlantTruthMsg> || std::is_same_v<T, AdaptationStatusMsg> ||
-    std::is_same_v<T, LinkStatsMsg> || std::is_same_v<T, HeartbeatMsg> ||
-    std::is_same_v<T, ExperimentControlMsg>;
+struct TypeTag {};
 
 class Participant {
  public:
@@ -97,9 +96,23 @@ class Participant {
   virtual int domain_id() const = 0;
 
   template <class T>
-  std::unique_ptr<Writer<T>> create_writer(const std::string& topic, const QosProfile& qos);
+  std::unique_ptr<Writer<T>> create_writer(const std::string& topic, const QosProfile& qos) {
+    return make_writer(TypeTag<T>{}, topic, qos);
+  }
   template <class T>
-  std::unique_ptr<Reader<T>> create_reader(const std::string& topic, const QosProfile& qos);
+  std::unique_ptr<Reader<T>> create_reader(const std::string& topic, const QosProfile& qos) {
+    return make_reader(TypeTag<T>{}, topic, qos);
+  }
+
+ protected:
+  // Each backend implements one writer and one reader factory per topic type.
+#define DCALNET_DDS_DECLARE_FACTORIES(T)                                                    \
+  virtual std::unique_ptr<Writer<T>> make_writer(TypeTag<T>, const std::string& topic,      \
+                                                 const QosProfile& qos) = 0;                \
+  virtual std::unique_ptr<Reader<T>> make_reader(TypeTag<T>, const std::string& topic,      \
+                                                 const QosProfile& qos) = 0;
+  DCALNET_DDS_TOPIC_TYPES(DCALNET_DDS_DECLARE_FACTORIES)
+#undef DCALNET_DDS_DECLARE_FACTORIES
 };
 
 }  // namespace dcalnet::dds

@@ -1,0 +1,26 @@
+#pragma once
+// Where DDS traffic may go. The default keeps every byte on loopback (no multicast, peer
+// 127.0.0.1), as this project's machines require; a deployment profile (deploy/dds/*.yaml) can name
+// other interfaces and peers for real multi-host use. A user's own CYCLONEDDS_URI or
+// FASTRTPS_DEFAULT_PROFILES_FILE is honoured: then the backend applies no transport settings of
+// its own and logs (warn) that the user's file is in charge.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace dcalnet::dds {
+
+struct TransportConfig {
+  std::vector<std::string> interfaces{"lo"};          ///< Cyclone interface names
+  std::vector<std::string> interface_addresses{"127.0.0.1"};  ///< Fast DDS UDPv4 whitelist
+  std::vector<std::string> peers{"127.0.0.1"};        ///< unicast discovery peers
+  bool multicast = false;
+  bool shared_memory = false;  ///< Fast DDS SHM transport (segments cleaned on exit/start)
+  int max_participants_per_host = 32;  ///< Cyclone MaxAutoParticipantIndex, Fast maxInitialPeersRange
+  bool honour_user_config = true;      ///< respect CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE
+};
+
+/// Loads a deployment transport profile (deploy/dds/*.yaml); errors name file and key.
+TransportConfig load_transport(const std::filesystem::path& file);
+
+}  // namespace dcalnet::dds
