@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# deploy/run-study.sh — sets up, builds and runs the paper's study (Sadegh & Horowitz 1990, section 4):
+# the three cases with ECAL and DCAL as a distributed system (planner, controller, plant, monitor as
+# separate processes on loopback, Cyclone DDS), next to the in-process reference (`dcalnet reproduce`).
+#   ./deploy/run-study.sh [OUT]        (default OUT = runs/study-<timestamp>)
+set -euo pipefail
+top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$top"
+out="${1:-runs/study-$(date +%Y%m%d-%H%M%S)}"
+
+"$top/deploy/setup.sh"
+bdir="${DCALNET_BUILD_DIR:-build}"
+cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$bdir" -j "${DCALNET_JOBS:-$(nproc)}"
+bin="$bdir/bin"
+
+mkdir -p "$out"
+echo "== in-process reference: dcalnet reproduce --out $out/in-process"
+"$bin/dcalnet" reproduce --out "$out/in-process"
+
+if "$bin/dcalnet" launch --help >/dev/null 2>&1; then
+  for exp in deploy/experiments/case{1,2,3}-{ecal,dcal}.yaml; do
+    name="$(basename "$exp" .yaml)"
+    echo "== distributed: dcalnet launch $exp --out $out/$name"
+    "$bin/dcalnet" launch "$exp" --out "$out/$name"
+  done
+fi
+echo "study written to $out (report: $out/in-process/report.md)"
