@@ -2,6 +2,7 @@
 // The simulated arm: true dynamics M(q) q̈ + v(q, q̇, q̇) + c(q̇) = τ + d_q, integrated with
 // fixed-step RK4 substeps, stick-slip friction (6) as a real stick/slip switch, a time-varying tip
 // payload (the truth Θ(t)), and the sinusoidal measurement and input disturbances of SCENARIOS.md.
+#include <array>
 #include <memory>
 
 #include "core/signals.hpp"
@@ -54,7 +55,23 @@ class Plant {
   void advance(const Vec& tau, double dt);
 
  private:
-  // (implementation state: owned by plant/; the public API above is the contract)
+  /// Joint accelerations for the current mode: stuck joints (mask) have q̈ = 0, free joints obey
+  /// M_ff q̈_f = τ_f + d_q − v_f − c_l q̇_f − c_cm dir_f.
+  void accel(double t, const Vec& q, const Vec& qd, const Vec& tau, Vec& qdd);
+  /// Decides which resting joints stay stuck at (t, q) under τ; sets stuck_ and dir_.
+  void classify(double t, const Vec& tau);
+  void substep(const Vec& tau, double h);
+
+  std::shared_ptr<const model::ArmModel> arm_;
+  PlantConfig cfg_;
+  int n_ = 0;
+  double t_ = 0.0;
+  Vec q_, qd_;
+  std::array<bool, kMaxJoints> stuck_{};  ///< held by stiction during the current substep
+  std::array<double, kMaxJoints> dir_{};  ///< Coulomb direction of a free joint, frozen per substep
+  // Scratch (bounded Eigen types: no heap on the 1 kHz path).
+  JointMatrix M_, Mff_;
+  Vec v_, rhs_, qdd_, k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, qs_, qds_, tau_d_;
 };
 
 }  // namespace dcalnet::plant

@@ -1,0 +1,16 @@
+#include "model/arm_model.hpp"
+
+namespace dcalnet::model {
+
+void ArmModel::friction_compensation(const Vec& xv, Vec& c) const {
+  const FrictionParams& f = friction();
+  const Eigen::Index n = xv.size();
+  c.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    // sign(0) = 0: at rest the controller adds no Coulomb term (stiction is the plant's business).
+    const double s = xv[i] > 0.0 ? 1.0 : (xv[i] < 0.0 ? -1.0 : 0.0);
+    c[i] = f.coulomb[i] * s + f.viscous[i] * xv[i];
+  }
+}
+
+}  // namespace dcalnet::model

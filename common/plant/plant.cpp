@@ -1,0 +1,166 @@
+#include "plant/plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace dcalnet::plant {
+namespace {
+
+double sgn(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+
+[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("Plant: " + what); }
+
+}  // namespace
+
+double Sinusoid::at(double t) const {
+  return amplitude * std::sin(2.0 * std::numbers::pi * frequency_hz * t + phase);
+}
+
+double PayloadSchedule::at(double t) const {
+  if (t < t_start) return 0.0;
+  if (t >= t_end) return mass;
+  return mass * (t - t_start) / (t_end - t_start);  // only reached when t_end > t_start
+}
+
+Plant::Plant(std::shared_ptr<const model::ArmModel> arm, PlantConfig cfg)
+    : arm_(std::move(arm)), cfg_(std::move(cfg)) {
+  if (!arm_) bad("arm model is null");
+  n_ = arm_->dof();
+  if (!(cfg_.substep > 0.0) || !std::isfinite(cfg_.substep)) {
+    bad("substep = " + std::to_string(cfg_.substep) + " (must be > 0)");
+  }
+  if (!(cfg_.payload.mass >= 0.0) || !std::isfinite(cfg_.payload.mass)) {
+    bad("payload.mass = " + std::to_string(cfg_.payload.mass) + " (must be >= 0)");
+  }
+  if (cfg_.q0.size() == 0) cfg_.q0.setZero(n_);
+  if (cfg_.qd0.size() == 0) cfg_.qd0.setZero(n_);
+  if (cfg_.q0.size() != n_) bad("q0 has " + std::to_string(cfg_.q0.size()) + " entries, arm has " + std::to_string(n_));
+  if (cfg_.qd0.size() != n_) bad("qd0 has " + std::to_string(cfg_.qd0.size()) + " entries, arm has " + std::to_string(n_));
+  if (!cfg_.q0.allFinite() || !cfg_.qd0.allFinite()) bad("q0/qd0 must be finite");
+  q_ = cfg_.q0;
+  qd_ = cfg_.qd0;
+  Vec zero = Vec::Zero(n_);
+  classify(t_, zero);
+}
+
+double Plant::time() const { return t_; }
+const Vec& Plant::q() const { return q_; }
+const Vec& Plant::qd() const { return qd_; }
+bool Plant::stuck(int joint) const {
+  if (joint < 0 || joint >= n_) bad("stuck(" + std::to_string(joint) + "): joint out of range");
+  return stuck_[static_cast<std::size_t>(joint)];
+}
+double Plant::payload_mass() const { return cfg_.payload.at(t_); }
+ParamVec Plant::theta_true() const { return arm_->theta(cfg_.payload.at(t_)); }
+
+Measurement Plant::measure() const {
+  Measurement m;
+  m.t = t_;
+  m.xp = q_.array() + cfg_.disturbances.d_p.at(t_);
+  m.xv = qd_.array() + cfg_.disturbances.d_v.at(t_);
+  return m;
+}
+
+void Plant::accel(double t, const Vec& q, const Vec& qd, const Vec& tau, Vec& qdd) {
+  const ParamVec theta = arm_->theta(cfg_.payload.at(t));
+  const double dq = cfg_.disturbances.d_q.at(t);
+  const model::FrictionParams& fr = arm_->friction();
+  arm_->mass_matrix(theta, q, M_);
+  arm_->bilinear_v(theta, q, qd, qd, v_);
+
+  std::array<int, kMaxJoints> free{};
+  int k = 0;
+  for (int i = 0; i < n_; ++i) {
+    if (!stuck_[static_cast<std::size_t>(i)]) free[static_cast<std::size_t>(k++)] = i;
+  }
+  qdd.setZero(n_);
+  if (k == 0) return;
+  Mff_.resize(k, k);
+  rhs_.resize(k);
+  for (int a = 0; a < k; ++a) {
+    const int i = free[static_cast<std::size_t>(a)];
+    rhs_[a] = tau[i] + dq - v_[i] - fr.viscous[i] * qd[i] -
+              fr.coulomb[i] * dir_[static_cast<std::size_t>(i)];
+    for (int b = 0; b < k; ++b) Mff_(a, b) = M_(i, free[static_cast<std::size_t>(b)]);
+  }
+  const Eigen::LLT<JointMatrix> llt(Mff_);
+  const Vec x = llt.solve(rhs_);
+  for (int a = 0; a < k; ++a) qdd[free[static_cast<std::size_t>(a)]] = x[a];
+}
+
+void Plant::classify(double t, const Vec& tau) {
+  const model::FrictionParams& fr = arm_->friction();
+  for (int i = 0; i < n_; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    // Only a joint exactly at rest can be held; a moving one carries its direction of motion.
+    stuck_[ui] = qd_[i] == 0.0;
+    dir_[ui] = sgn(qd_[i]);
+  }
+  // Release the joint whose holding torque most exceeds its stiction limit, one at a time: a
+  // released joint changes what the others must hold. At most n rounds.
+  for (int round = 0; round < n_; ++round) {
+    accel(t, q_, qd_, tau, qdd_);
+    const double dq = cfg_.disturbances.d_q.at(t);
+    int worst = -1;
+    double worst_excess = 0.0, worst_net = 0.0;
+    for (int s = 0; s < n_; ++s) {
+      if (!stuck_[static_cast<std::size_t>(s)]) continue;
+      // Torque friction must supply to keep q̈_s = 0: hold = M_sf q̈_f + v_s − τ_s − d_s.
+      const double hold = M_.row(s).dot(qdd_) + v_[s] - tau[s] - dq;
+      const double excess = std::abs(hold) - fr.coulomb[s];
+      if (excess > worst_excess) {
+        worst = s;
+        worst_excess = excess;
+        worst_net = -hold;  // the unbalanced drive on joint s
+      }
+    }
+    if (worst < 0) return;
+    const auto uw = static_cast<std::size_t>(worst);
+    stuck_[uw] = false;
+    dir_[uw] = sgn(worst_net);  // breaks away along the drive; friction opposes with c_cm
+  }
+}
+
+void Plant::substep(const Vec& tau, double h) {
+  classify(t_, tau);
+  const double h2 = 0.5 * h;
+  // Classic RK4 with the stick/slip mode frozen over the substep. Stuck joints have q̇ = q̈ = 0 in
+  // every stage, so they stay exactly where they are.
+  k1q_ = qd_;
+  accel(t_, q_, qd_, tau, k1v_);
+  qs_ = q_ + h2 * k1q_;
+  qds_ = qd_ + h2 * k1v_;
+  k2q_ = qds_;
+  accel(t_ + h2, qs_, qds_, tau, k2v_);
+  qs_ = q_ + h2 * k2q_;
+  qds_ = qd_ + h2 * k2v_;
+  k3q_ = qds_;
+  accel(t_ + h2, qs_, qds_, tau, k3v_);
+  qs_ = q_ + h * k3q_;
+  qds_ = qd_ + h * k3v_;
+  k4q_ = qds_;
+  accel(t_ + h, qs_, qds_, tau, k4v_);
+  q_ += (h / 6.0) * (k1q_ + 2.0 * k2q_ + 2.0 * k3q_ + k4q_);
+  qd_ += (h / 6.0) * (k1v_ + 2.0 * k2v_ + 2.0 * k3v_ + k4v_);
+  // A free joint whose velocity reached or crossed zero inside the substep stops there; the next
+  // classify() decides whether stiction holds it or it breaks away (possibly backwards).
+  for (int i = 0; i < n_; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (!stuck_[ui] && dir_[ui] * qd_[i] <= 0.0) qd_[i] = 0.0;
+  }
+  t_ += h;
+}
+
+void Plant::advance(const Vec& tau, double dt) {
+  if (tau.size() != n_) bad("advance: tau has " + std::to_string(tau.size()) + " entries, arm has " + std::to_string(n_));
+  if (!(dt > 0.0) || !std::isfinite(dt)) bad("advance: dt = " + std::to_string(dt) + " (must be > 0)");
+  const long steps = std::max(1L, std::lround(dt / cfg_.substep));
+  const double h = dt / static_cast<double>(steps);
+  for (long k = 0; k < steps; ++k) substep(tau, h);
+  classify(t_, tau);  // so stuck() reports the state at the new time under the held torque
+}
+
+}  // namespace dcalnet::plant
