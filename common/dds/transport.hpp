@@ -5,6 +5,7 @@
 // FASTRTPS_DEFAULT_PROFILES_FILE is honoured: then the backend applies no transport settings of
 // its own and logs (warn) that the user's file is in charge.
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,13 @@ struct TransportConfig {
   bool honour_user_config = true;      ///< respect CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE
 };
 
-/// Loads a deployment transport profile (deploy/dds/*.yaml); errors name file and key.
+/// A bad transport file (message names file and key).
+class TransportError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Loads a deployment transport profile (deploy/dds/*.yaml); errors (TransportError) name file and key.
 TransportConfig load_transport(const std::filesystem::path& file);
 
 }  // namespace dcalnet::dds
