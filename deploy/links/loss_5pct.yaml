@@ -1,0 +1,5 @@
+# 5 % independent (Bernoulli) loss on both directions, no delay.
+state:
+  loss: {model: bernoulli, p: 0.05}
+command:
+  loss: {model: bernoulli, p: 0.05}
