@@ -96,7 +96,8 @@ void Plant::classify(double t, const Vec& tau) {
   for (int i = 0; i < n_; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     // Only a joint exactly at rest can be held; a moving one carries its direction of motion.
-    stuck_[ui] = qd_[i] == 0.0;
+    // Without Coulomb friction nothing is discontinuous and a joint never sticks.
+    stuck_[ui] = qd_[i] == 0.0 && fr.coulomb[i] > 0.0;
     dir_[ui] = sgn(qd_[i]);
   }
   // Release the joint whose holding torque most exceeds its stiction limit, one at a time: a
@@ -124,10 +125,9 @@ void Plant::classify(double t, const Vec& tau) {
   }
 }
 
-void Plant::substep(const Vec& tau, double h) {
-  classify(t_, tau);
+void Plant::rk4(const Vec& tau, double h) {
   const double h2 = 0.5 * h;
-  // Classic RK4 with the stick/slip mode frozen over the substep. Stuck joints have q̇ = q̈ = 0 in
+  // Classic RK4 with the stick/slip mode frozen over the step. Stuck joints have q̇ = q̈ = 0 in
   // every stage, so they stay exactly where they are.
   k1q_ = qd_;
   accel(t_, q_, qd_, tau, k1v_);
@@ -143,15 +143,60 @@ void Plant::substep(const Vec& tau, double h) {
   qds_ = qd_ + h * k3v_;
   k4q_ = qds_;
   accel(t_ + h, qs_, qds_, tau, k4v_);
-  q_ += (h / 6.0) * (k1q_ + 2.0 * k2q_ + 2.0 * k3q_ + k4q_);
-  qd_ += (h / 6.0) * (k1v_ + 2.0 * k2v_ + 2.0 * k3v_ + k4v_);
-  // A free joint whose velocity reached or crossed zero inside the substep stops there; the next
-  // classify() decides whether stiction holds it or it breaks away (possibly backwards).
-  for (int i = 0; i < n_; ++i) {
+  q1_ = q_ + (h / 6.0) * (k1q_ + 2.0 * k2q_ + 2.0 * k3q_ + k4q_);
+  qd1_ = qd_ + (h / 6.0) * (k1v_ + 2.0 * k2v_ + 2.0 * k3v_ + k4v_);
+}
+
+void Plant::substep(const Vec& tau, double h) {
+  // Event location for velocity zero crossings: a free joint whose velocity reaches or crosses zero
+  // during the step ends the step there (crossing time by linear interpolation of its velocity),
+  // its velocity is set to exactly zero, and the rest of the substep restarts with a fresh stick
+  // test. Bounded number of splits; the fallback is to stop the joint at the end of the step.
+  constexpr int kMaxSplits = 2 * kMaxJoints + 2;
+  constexpr double kMinSplit = 1e-12;  // [s] shorter pieces are not worth an RK4 step
+  const model::FrictionParams& fr = arm_->friction();
+  auto stops = [&](int i) {  // a free joint with Coulomb friction whose velocity reached zero
     const auto ui = static_cast<std::size_t>(i);
-    if (!stuck_[ui] && dir_[ui] * qd_[i] <= 0.0) qd_[i] = 0.0;
+    return !stuck_[ui] && fr.coulomb[i] > 0.0 && dir_[ui] * qd_[i] <= 0.0;
+  };
+  double remaining = h;
+  for (int split = 0; remaining > 0.0; ++split) {
+    classify(t_, tau);
+    rk4(tau, remaining);
+    int first = -1;
+    double frac = 1.0;
+    for (int i = 0; i < n_; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if (stuck_[ui] || fr.coulomb[i] == 0.0 || dir_[ui] * qd1_[i] > 0.0) continue;
+      // Crossed. A joint that just broke away (q̇ = 0) and moved backwards has no crossing time.
+      const double f = qd_[i] != 0.0 ? qd_[i] / (qd_[i] - qd1_[i]) : 0.0;
+      if (first < 0 || f < frac) {
+        first = i;
+        frac = f;
+      }
+    }
+    const double piece = frac * remaining;
+    if (first < 0 || split >= kMaxSplits || piece < kMinSplit || frac >= 1.0) {
+      // Whole remaining step accepted; any joint that crossed stops at its end.
+      q_ = q1_;
+      qd_ = qd1_;
+      for (int i = 0; i < n_; ++i) {
+        if (stops(i)) qd_[i] = 0.0;
+      }
+      t_ += remaining;
+      return;
+    }
+    // Re-integrate up to the estimated crossing and stop that joint there.
+    rk4(tau, piece);
+    q_ = q1_;
+    qd_ = qd1_;
+    qd_[first] = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      if (stops(i)) qd_[i] = 0.0;
+    }
+    t_ += piece;
+    remaining -= piece;
   }
-  t_ += h;
 }
 
 void Plant::advance(const Vec& tau, double dt) {

@@ -60,6 +60,8 @@ class Plant {
   void accel(double t, const Vec& q, const Vec& qd, const Vec& tau, Vec& qdd);
   /// Decides which resting joints stay stuck at (t, q) under τ; sets stuck_ and dir_.
   void classify(double t, const Vec& tau);
+  /// One RK4 step of length h from (t_, q_, qd_) in the current mode, into (q1_, qd1_).
+  void rk4(const Vec& tau, double h);
   void substep(const Vec& tau, double h);
 
   std::shared_ptr<const model::ArmModel> arm_;
@@ -71,7 +73,7 @@ class Plant {
   std::array<double, kMaxJoints> dir_{};  ///< Coulomb direction of a free joint, frozen per substep
   // Scratch (bounded Eigen types: no heap on the 1 kHz path).
   JointMatrix M_, Mff_;
-  Vec v_, rhs_, qdd_, k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, qs_, qds_, tau_d_;
+  Vec v_, rhs_, qdd_, k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, qs_, qds_, q1_, qd1_;
 };
 
 }  // namespace dcalnet::plant
