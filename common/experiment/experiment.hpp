@@ -4,12 +4,36 @@
 // deploy/experiments/<name>.yaml; the launcher writes the resolved experiment (with the scenario
 // inlined by path) into the run folder and every service reads that same file.
 // Strict like scenarios: unknown keys, wrong types, bad values → ExperimentError(file, key, value).
+//
+// Schema (only `scenario` is required; relative paths are relative to the experiment file's folder,
+// defaults of paths are relative to the deploy folder, see default_deploy_dir()):
+//   name: case2-dcal                  (default: the file's stem)
+//   scenario: ../scenarios/case2.yaml (a path, or the scenario itself as a map, as to_yaml writes)
+//   scenario_file: /abs/case2.yaml    (only beside an inline scenario: where it came from)
+//   law: ecal|dcal|eccl|dccl          (default dcal)
+//   mode: lockstep|realtime           (default lockstep)
+//   backend: cyclone|fastdds          (default cyclone: every process's unless it names its own)
+//   domains: {control: 10, telemetry: 11}          (0..232, distinct)
+//   dds: {qos: qos/dcalnet.yaml, transport: dds/loopback.yaml}
+//   links: {file: "", state: none, command: none}  (file "" = no impairment; names from the file)
+//   seed: 1                           (default: the scenario's seed)
+//   robot_id: 1
+//   table_chunk_rows: 1000            (1..100000)
+//   discovery_timeout_s: 20
+//   controller: {hold_periods: 5, damping: 5.0, state_deadline_s: 0.005}
+//   plant: {torque_limit: [1000, 1000], max_command_age_steps: 20, safe_hold_after: 50,
+//           safe_hold_damping: 20.0, lockstep_timeout_s: 0.5}
+//   processes:                        (a map by service name; absent services take the defaults)
+//     planner: {backend: fastdds, host: local, enabled: true, restart: false, max_restarts: 3,
+//               extra_args: []}
+//     controller: {...}  plant: {...}  monitor: {...}  telemetry: {...}   (telemetry off by default)
 #include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "control/control_law.hpp"
@@ -19,12 +43,20 @@ namespace dcalnet::experiment {
 
 enum class Mode { Realtime, Lockstep };
 std::string_view to_string(Mode m);  ///< "realtime" | "lockstep"
+std::optional<Mode> mode_from_string(std::string_view s);
 
+/// The services an experiment can run, in the order of Experiment::processes.
+inline constexpr std::string_view kServices[] = {"planner", "controller", "plant", "monitor",
+                                                 "telemetry"};
+inline constexpr std::string_view kBackends[] = {"cyclone", "fastdds"};
+inline constexpr int kMaxDomainId = 232;  ///< highest DDS domain id the RTPS port mapping allows
+
+/// what() reads "<file>: <key> = '<value>': <reason>"; key is "" for file-level errors.
 class ExperimentError : public std::runtime_error {
  public:
   ExperimentError(std::string file, std::string key, std::string value, const std::string& what);
   const std::string& file() const { return file_; }
-  const std::string& key() const { return key_; }
+  const std::string& key() const { return key_; }  ///< dotted path, e.g. "processes.plant.backend"
   const std::string& value() const { return value_; }
 
  private:
@@ -51,12 +83,16 @@ struct ControllerPolicy {
 
 /// What the plant does with commands (the hardware side's own safety).
 struct PlantPolicy {
-  Vec torque_limit;              ///< |τ_i| clamp [N·m] (n entries)
+  /// |τ_i| clamp [N·m] (n entries). Default 1000 N·m: above anything the paper's cases command,
+  /// so that a distributed lockstep run reproduces the in-process loop (which has no clamp).
+  Vec torque_limit;
   int max_command_age_steps = 20;   ///< older commands are stale: rejected, counted
   int safe_hold_after = 50;      ///< periods without a valid command → safe hold (damping)
   double safe_hold_damping = 20.0;  ///< τ = −safe_hold_damping·q̇ in safe hold [N·m·s/rad]
   double lockstep_timeout_s = 0.5;  ///< lockstep: wait this long for command k, then declare it lost
 };
+
+inline constexpr double kDefaultTorqueLimit = 1000.0;  ///< [N·m], see PlantPolicy::torque_limit
 
 struct Experiment {
   std::string name;
@@ -81,11 +117,24 @@ struct Experiment {
   PlantPolicy plant;
   std::vector<ProcessSpec> processes;   ///< planner, controller, plant, monitor (+ telemetry)
 
+  /// The process spec of a service (enabled or not), nullptr if absent.
   const ProcessSpec* process(const std::string& name) const;
+  ProcessSpec* process(const std::string& name);
 };
 
+/// $DCALNET_DEPLOY_DIR if set, else the source tree's deploy/ (compiled in).
+std::filesystem::path default_deploy_dir();
+
+/// Loads and checks a file (relative paths against its folder).
 Experiment load_experiment(const std::filesystem::path& file);
-/// The resolved experiment as YAML (every key explicit, absolute paths); loadable again.
+/// Parses YAML text; `file_label` names it in errors and its parent folder anchors relative paths.
+Experiment parse_experiment(const std::string& yaml_text, const std::filesystem::path& file_label);
+/// Range and cross-field checks of an experiment built or edited in code (file = e.source_file).
+void validate(const Experiment& e);
+/// Sets every process (and the default) to one backend: what `--dds` means.
+void set_backend_all(Experiment& e, std::string_view backend);
+/// The resolved experiment as YAML (every key explicit, absolute paths, the scenario inlined with
+/// its origin in scenario_file); loadable again and equal to `e`.
 std::string to_yaml(const Experiment& e);
 
 }  // namespace dcalnet::experiment

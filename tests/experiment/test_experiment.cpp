@@ -1,0 +1,288 @@
+// Experiment files: every kind of bad input gives an ExperimentError naming file, key and value;
+// the resolved YAML loads back to the same experiment.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "experiment/experiment.hpp"
+
+namespace fs = std::filesystem;
+using namespace dcalnet;
+using experiment::ExperimentError;
+
+namespace {
+
+void write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+/// A private folder laid out like deploy/: scenarios/, qos/, dds/, links/, experiments/.
+class ExperimentFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("dcalnet-exp-" + std::to_string(::getpid()) + "-" + info->name());
+    fs::remove_all(dir_);
+    write(dir_ / "scenarios/short.yaml",
+          "name: short\ntiming: {duration: 0.5}\ndisturbances: {d_q: {amplitude: 5.0, "
+          "frequency_hz: 2.0}}\nseed: 7\n");
+    write(dir_ / "qos/dcalnet.yaml", "# contents are the DDS adapter's business\n");
+    write(dir_ / "dds/loopback.yaml", "# idem\n");
+    write(dir_ / "links/lossy.yaml", "state:\n  loss: {model: bernoulli, p: 0.05}\ncommand:\n  delay_s: 0.002\n");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  /// The minimal valid experiment, plus `extra` top-level YAML.
+  fs::path experiment(const std::string& extra, const std::string& name = "exp.yaml") {
+    const fs::path p = dir_ / "experiments" / name;
+    write(p, "scenario: ../scenarios/short.yaml\ndds: {qos: ../qos/dcalnet.yaml, transport: "
+             "../dds/loopback.yaml}\n" + extra);
+    return p;
+  }
+
+  /// Loads and expects an ExperimentError on `key` with `value`; returns it for more checks.
+  ExperimentError expect_error(const fs::path& file, const std::string& key,
+                               const std::string& value) {
+    try {
+      experiment::load_experiment(file);
+    } catch (const ExperimentError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+      EXPECT_EQ(e.value(), value) << e.what();
+      // what() carries all three so that a user sees them without a debugger.
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(value), std::string::npos) << e.what();
+      return e;
+    }
+    ADD_FAILURE() << "no ExperimentError for " << key << " = " << value;
+    return ExperimentError("", "", "", "");
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ExperimentFile, MinimalFileTakesTheDefaults) {
+  const auto e = experiment::load_experiment(experiment(""));
+  EXPECT_EQ(e.name, "exp");
+  EXPECT_EQ(e.law, control::LawKind::DCAL);
+  EXPECT_EQ(e.mode, experiment::Mode::Lockstep);
+  EXPECT_EQ(e.backend, "cyclone");
+  EXPECT_EQ(e.control_domain, 10);
+  EXPECT_EQ(e.telemetry_domain, 11);
+  EXPECT_EQ(e.seed, 7u) << "the default seed is the scenario's";
+  EXPECT_EQ(e.scenario.name, "short");
+  EXPECT_EQ(e.scenario_file, (dir_ / "scenarios/short.yaml").lexically_normal());
+  ASSERT_EQ(e.processes.size(), 5u);
+  for (const auto& p : e.processes) {
+    EXPECT_EQ(p.backend, "cyclone") << p.name;
+    EXPECT_EQ(p.enabled, p.name != "telemetry") << p.name;
+    EXPECT_FALSE(p.restart) << p.name;
+  }
+  ASSERT_EQ(e.plant.torque_limit.size(), 2);
+  EXPECT_EQ(e.plant.torque_limit(0), experiment::kDefaultTorqueLimit);
+  EXPECT_TRUE(e.links_file.empty());
+}
+
+TEST_F(ExperimentFile, ProcessesInheritTheDefaultBackendUnlessTheyNameTheirOwn) {
+  const auto e = experiment::load_experiment(
+      experiment("backend: fastdds\nprocesses:\n  planner: {backend: cyclone}\n  "
+                 "controller: {restart: true, max_restarts: 2, extra_args: [--crash-at, '3.5']}\n"));
+  EXPECT_EQ(e.process("planner")->backend, "cyclone");
+  EXPECT_EQ(e.process("controller")->backend, "fastdds");
+  EXPECT_TRUE(e.process("controller")->restart);
+  EXPECT_EQ(e.process("controller")->max_restarts, 2);
+  EXPECT_EQ(e.process("controller")->extra_args, (std::vector<std::string>{"--crash-at", "3.5"}));
+  EXPECT_EQ(e.process("plant")->backend, "fastdds");
+}
+
+TEST_F(ExperimentFile, SetBackendAllOverridesMixedVendors) {
+  auto e = experiment::load_experiment(experiment("processes: {planner: {backend: fastdds}}\n"));
+  experiment::set_backend_all(e, "fastdds");
+  for (const auto& p : e.processes) EXPECT_EQ(p.backend, "fastdds") << p.name;
+}
+
+// ---- one test per kind of error ----
+
+TEST_F(ExperimentFile, MissingFileNamesTheFile) {
+  const auto e = expect_error(dir_ / "nope.yaml", "", "");
+  EXPECT_EQ(e.file(), (dir_ / "nope.yaml").string());
+}
+
+TEST_F(ExperimentFile, MalformedYamlNamesTheLine) {
+  const auto e = expect_error(experiment("law: [dcal\n"), "", "");
+  EXPECT_NE(std::string(e.what()).find("line"), std::string::npos) << e.what();
+}
+
+TEST_F(ExperimentFile, UnknownTopLevelKey) {
+  const auto e = expect_error(experiment("lawz: dcal\n"), "lawz", "dcal");
+  EXPECT_EQ(e.file(), (dir_ / "experiments/exp.yaml").string());
+}
+
+TEST_F(ExperimentFile, UnknownNestedKey) {
+  expect_error(experiment("plant: {safe_hold_afterr: 5}\n"), "plant.safe_hold_afterr", "5");
+}
+
+TEST_F(ExperimentFile, UnknownService) {
+  expect_error(experiment("processes: {planer: {restart: true}}\n"), "processes.planer",
+               "{restart: true}");
+}
+
+TEST_F(ExperimentFile, KeyGivenTwice) {
+  expect_error(experiment("seed: 1\nseed: 2\n"), "seed", "2");
+}
+
+TEST_F(ExperimentFile, MissingScenario) {
+  const fs::path p = dir_ / "experiments/noscenario.yaml";
+  write(p, "law: dcal\n");
+  expect_error(p, "scenario", "");
+}
+
+TEST_F(ExperimentFile, WrongTypeNumber) {
+  expect_error(experiment("discovery_timeout_s: soon\n"), "discovery_timeout_s", "soon");
+}
+
+TEST_F(ExperimentFile, WrongTypeInteger) {
+  expect_error(experiment("domains: {control: 10.5}\n"), "domains.control", "10.5");
+}
+
+TEST_F(ExperimentFile, WrongTypeBoolean) {
+  // Only true/false: "yes" is a YAML-1.1 relic that reads differently across parsers.
+  expect_error(experiment("processes: {controller: {restart: yes}}\n"),
+               "processes.controller.restart", "yes");
+}
+
+TEST_F(ExperimentFile, WrongTypeMapExpected) {
+  expect_error(experiment("domains: 10\n"), "domains", "10");
+}
+
+TEST_F(ExperimentFile, WrongTypeList) {
+  expect_error(experiment("processes: {plant: {extra_args: --fast}}\n"),
+               "processes.plant.extra_args", "--fast");
+}
+
+TEST_F(ExperimentFile, BadLaw) { expect_error(experiment("law: pid\n"), "law", "pid"); }
+
+TEST_F(ExperimentFile, BadMode) { expect_error(experiment("mode: fast\n"), "mode", "fast"); }
+
+TEST_F(ExperimentFile, BadBackend) {
+  expect_error(experiment("processes: {plant: {backend: opendds}}\n"), "processes.plant.backend",
+               "opendds");
+}
+
+TEST_F(ExperimentFile, DomainOutOfRange) {
+  expect_error(experiment("domains: {telemetry: 233}\n"), "domains.telemetry", "233");
+}
+
+TEST_F(ExperimentFile, DomainsMustDiffer) {
+  expect_error(experiment("domains: {control: 40, telemetry: 40}\n"), "domains.telemetry", "40");
+}
+
+TEST_F(ExperimentFile, NegativeSeed) { expect_error(experiment("seed: -1\n"), "seed", "-1"); }
+
+TEST_F(ExperimentFile, TorqueLimitWrongLength) {
+  expect_error(experiment("plant: {torque_limit: [100]}\n"), "plant.torque_limit", "[100]");
+}
+
+TEST_F(ExperimentFile, TorqueLimitNotPositive) {
+  expect_error(experiment("plant: {torque_limit: [100, -1]}\n"), "plant.torque_limit[1]", "-1");
+}
+
+TEST_F(ExperimentFile, RequiredServiceDisabled) {
+  expect_error(experiment("processes: {plant: {enabled: false}}\n"), "processes.plant.enabled",
+               "false");
+}
+
+TEST_F(ExperimentFile, RemoteHostNotImplemented) {
+  expect_error(experiment("processes: {plant: {host: robot1}}\n"), "processes.plant.host",
+               "robot1");
+}
+
+TEST_F(ExperimentFile, MissingQosFile) {
+  const fs::path p = dir_ / "experiments/noqos.yaml";
+  write(p, "scenario: ../scenarios/short.yaml\ndds: {qos: ../qos/other.yaml, transport: "
+           "../dds/loopback.yaml}\n");
+  expect_error(p, "dds.qos", (dir_ / "qos/other.yaml").lexically_normal().string());
+}
+
+TEST_F(ExperimentFile, UnknownLinkName) {
+  expect_error(experiment("links: {file: ../links/lossy.yaml, state: wifi}\n"), "links.state",
+               "wifi");
+}
+
+TEST_F(ExperimentFile, LinkWithoutLinksFile) {
+  expect_error(experiment("links: {command: command}\n"), "links.command", "command");
+}
+
+TEST_F(ExperimentFile, BadScenarioValueNamesTheScenarioFile) {
+  write(dir_ / "scenarios/bad.yaml", "timing: {duration: -3}\n");
+  const fs::path p = dir_ / "experiments/badscenario.yaml";
+  write(p, "scenario: ../scenarios/bad.yaml\n");
+  const auto e = expect_error(p, "scenario.timing.duration", "-3");
+  EXPECT_EQ(e.file(), (dir_ / "scenarios/bad.yaml").lexically_normal().string());
+  // …and says which experiment pulled it in.
+  EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+}
+
+TEST_F(ExperimentFile, ScenarioFileKeyOnlyBesideAnInlineScenario) {
+  expect_error(experiment("scenario_file: x.yaml\n"), "scenario_file", "x.yaml");
+}
+
+// ---- the resolved form ----
+
+TEST_F(ExperimentFile, RoundTripIsExactAndAbsolute) {
+  const auto a = experiment::load_experiment(experiment(
+      "name: rt\nlaw: ecal\nmode: realtime\nbackend: fastdds\ndomains: {control: 41, telemetry: 42}\n"
+      "links: {file: ../links/lossy.yaml, state: state, command: command}\nseed: 99\nrobot_id: 3\n"
+      "table_chunk_rows: 250\ndiscovery_timeout_s: 7.5\n"
+      "controller: {hold_periods: 3, damping: 2.5, state_deadline_s: 0.0025}\n"
+      "plant: {torque_limit: [150.5, 0.1], max_command_age_steps: 4, safe_hold_after: 9, "
+      "safe_hold_damping: 11.0, lockstep_timeout_s: 0.25}\n"
+      "processes:\n  planner: {backend: cyclone}\n  telemetry: {enabled: true}\n"
+      "  controller: {restart: true, max_restarts: 1, extra_args: ['--crash-at', 'a b']}\n"));
+  const std::string y = experiment::to_yaml(a);
+  // Written somewhere else entirely: nothing may depend on the folder of the resolved file.
+  const fs::path moved = dir_ / "elsewhere/run/experiment.yaml";
+  write(moved, y);
+  const auto b = experiment::load_experiment(moved);
+  EXPECT_EQ(experiment::to_yaml(b), y);
+  EXPECT_EQ(b.name, "rt");
+  EXPECT_EQ(b.law, control::LawKind::ECAL);
+  EXPECT_EQ(b.mode, experiment::Mode::Realtime);
+  EXPECT_EQ(b.control_domain, 41);
+  EXPECT_EQ(b.telemetry_domain, 42);
+  EXPECT_EQ(b.links_file, a.links_file);
+  EXPECT_TRUE(b.links_file.is_absolute());
+  EXPECT_TRUE(b.qos_file.is_absolute());
+  EXPECT_EQ(b.scenario_file, a.scenario_file);
+  EXPECT_EQ(b.state_link, "state");
+  EXPECT_EQ(b.seed, 99u);
+  EXPECT_EQ(b.robot_id, 3u);
+  EXPECT_EQ(b.table_chunk_rows, 250u);
+  EXPECT_EQ(b.discovery_timeout_s, 7.5);
+  EXPECT_EQ(b.controller.state_deadline_s, 0.0025);
+  EXPECT_EQ(b.plant.torque_limit(0), 150.5);
+  EXPECT_EQ(b.plant.torque_limit(1), 0.1);
+  EXPECT_EQ(b.plant.lockstep_timeout_s, 0.25);
+  EXPECT_EQ(b.process("planner")->backend, "cyclone");
+  EXPECT_EQ(b.process("plant")->backend, "fastdds");
+  EXPECT_TRUE(b.process("telemetry")->enabled);
+  EXPECT_EQ(b.process("controller")->extra_args, (std::vector<std::string>{"--crash-at", "a b"}));
+  // The inlined scenario is the scenario, bit for bit (shortest round-trip doubles).
+  EXPECT_EQ(scenario::to_yaml(b.scenario), scenario::to_yaml(a.scenario));
+  EXPECT_EQ(b.scenario.duration, 0.5);
+  EXPECT_EQ(b.scenario.disturbances.d_q.amplitude, 5.0);
+}
+
+TEST_F(ExperimentFile, InlineScenarioErrorsNameTheExperiment) {
+  const fs::path p = dir_ / "experiments/inline.yaml";
+  write(p, "scenario: {timing: {duration: 1.0}, arm: {l1: zero}}\n"
+           "dds: {qos: ../qos/dcalnet.yaml, transport: ../dds/loopback.yaml}\n");
+  const auto e = expect_error(p, "scenario.arm.l1", "zero");
+  EXPECT_NE(e.file().find(p.string()), std::string::npos) << e.file();
+}
+
+}  // namespace
