@@ -1,0 +1,208 @@
+#include "plant/plant_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace dcalnet::svc {
+namespace {
+[[noreturn]] void bad_policy(const std::string& key, const std::string& value, const std::string& rule) {
+  throw std::invalid_argument("plant." + key + " = " + value + ": " + rule);
+}
+}  // namespace
+
+std::string_view to_string(AppliedKind k) {
+  switch (k) {
+    case AppliedKind::Command: return "cmd";
+    case AppliedKind::Hold: return "hold";
+    case AppliedKind::SafeHold: return "safe_hold";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(CommandArbiter::Offer o) {
+  switch (o) {
+    case CommandArbiter::Offer::Accepted: return "accepted";
+    case CommandArbiter::Offer::Empty: return "empty";
+    case CommandArbiter::Offer::BadSize: return "bad_size";
+    case CommandArbiter::Offer::NonFinite: return "non_finite";
+    case CommandArbiter::Offer::Stale: return "stale";
+    case CommandArbiter::Offer::Older: return "older";
+    case CommandArbiter::Offer::Overflow: return "overflow";
+  }
+  return "unknown";
+}
+
+CommandArbiter::CommandArbiter(const experiment::PlantPolicy& policy, int n) : policy_(policy), n_(n) {
+  if (n_ < 1 || n_ > kMaxJoints) throw std::invalid_argument("CommandArbiter: n = " + std::to_string(n_));
+  if (policy_.torque_limit.size() != 0 && policy_.torque_limit.size() != n_)
+    bad_policy("torque_limit", std::to_string(policy_.torque_limit.size()) + " entries",
+               "needs " + std::to_string(n_) + " (one per joint)");
+  for (Eigen::Index i = 0; i < policy_.torque_limit.size(); ++i)
+    if (!(policy_.torque_limit[i] > 0.0))
+      bad_policy("torque_limit[" + std::to_string(i) + "]", std::to_string(policy_.torque_limit[i]), "must be > 0");
+  if (policy_.max_command_age_steps < 0)
+    bad_policy("max_command_age_steps", std::to_string(policy_.max_command_age_steps), "must be >= 0");
+  if (policy_.safe_hold_after < 0)
+    bad_policy("safe_hold_after", std::to_string(policy_.safe_hold_after), "must be >= 0");
+  if (!(policy_.safe_hold_damping >= 0.0))
+    bad_policy("safe_hold_damping", std::to_string(policy_.safe_hold_damping), "must be >= 0");
+  for (auto& p : pending_) p.tau.setZero(n_);
+  cur_tau_.setZero(n_);
+  applied_.tau.setZero(n_);
+}
+
+bool CommandArbiter::newer_than_applied(std::uint64_t state_seq, std::uint64_t seq) const {
+  if (!have_) return true;
+  return state_seq > cur_state_seq_ || (state_seq == cur_state_seq_ && seq > cur_seq_);
+}
+
+CommandArbiter::Offer CommandArbiter::offer(const dds::TorqueCommandMsg& cmd, std::uint64_t now_step,
+                                            std::uint64_t applicable_from) {
+  ++counters_.offered;
+  if (cmd.tau.size() == 0) {
+    ++counters_.empty;
+    return Offer::Empty;
+  }
+  if (cmd.tau.size() != n_) {
+    ++counters_.rejected_size;
+    return Offer::BadSize;
+  }
+  if (!cmd.tau.allFinite()) {
+    ++counters_.rejected_nonfinite;
+    return Offer::NonFinite;
+  }
+  const auto max_age = static_cast<std::uint64_t>(policy_.max_command_age_steps);
+  if (now_step > cmd.state_seq && now_step - cmd.state_seq > max_age) {
+    ++counters_.rejected_stale;
+    return Offer::Stale;
+  }
+  if (!newer_than_applied(cmd.state_seq, cmd.seq)) {
+    ++counters_.rejected_older;
+    return Offer::Older;
+  }
+  if (pending_count_ == kMaxPending) {
+    ++counters_.rejected_overflow;
+    return Offer::Overflow;
+  }
+  Pending& p = pending_[pending_count_++];
+  p.state_seq = cmd.state_seq;
+  p.seq = cmd.seq;
+  p.from = std::max(applicable_from, now_step);
+  p.tau = cmd.tau;
+  return Offer::Accepted;
+}
+
+const AppliedTorque& CommandArbiter::select(std::uint64_t k, const Vec& qd) {
+  // The newest due command wins; the other due ones are superseded or stale.
+  const auto max_age = static_cast<std::uint64_t>(policy_.max_command_age_steps);
+  std::size_t best = kMaxPending;
+  for (std::size_t i = 0; i < pending_count_; ++i) {
+    const Pending& p = pending_[i];
+    if (p.from > k) continue;
+    if (best == kMaxPending || p.state_seq > pending_[best].state_seq ||
+        (p.state_seq == pending_[best].state_seq && p.seq > pending_[best].seq))
+      best = i;
+  }
+  bool fresh = false;
+  if (best != kMaxPending) {
+    const Pending& b = pending_[best];
+    if (k > b.state_seq && k - b.state_seq > max_age) {
+      ++counters_.rejected_stale;
+    } else if (!newer_than_applied(b.state_seq, b.seq)) {
+      ++counters_.rejected_older;
+    } else {
+      have_ = true;
+      cur_state_seq_ = b.state_seq;
+      cur_seq_ = b.seq;
+      cur_tau_ = b.tau;
+      fresh = true;
+    }
+  }
+  // Drop every due entry (the winner is now applied; the rest can never be applied: the newer
+  // one wins), keep the others in order.
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < pending_count_; ++i) {
+    if (pending_[i].from <= k) {
+      if (i != best) ++counters_.rejected_older;
+      continue;
+    }
+    if (w != i) std::swap(pending_[w], pending_[i]);
+    ++w;
+  }
+  pending_count_ = w;
+
+  if (fresh) {
+    since_valid_ = 0;
+    in_safe_hold_ = false;
+    applied_.kind = AppliedKind::Command;
+    applied_.tau = cur_tau_;
+    ++counters_.steps_command;
+  } else {
+    ++since_valid_;
+    counters_.longest_outage = std::max(counters_.longest_outage, since_valid_);
+    if (since_valid_ > static_cast<std::uint64_t>(policy_.safe_hold_after)) {
+      if (!in_safe_hold_) ++counters_.safe_hold_episodes;
+      in_safe_hold_ = true;
+      applied_.kind = AppliedKind::SafeHold;
+      applied_.tau = -policy_.safe_hold_damping * qd;
+      ++counters_.steps_safe_hold;
+    } else {
+      applied_.kind = AppliedKind::Hold;
+      applied_.tau = cur_tau_;  // zero before the first command
+      ++counters_.steps_hold;
+    }
+  }
+  applied_.state_seq = cur_state_seq_;
+  applied_.have_command = have_;
+  applied_.clamped = false;
+  for (Eigen::Index i = 0; i < policy_.torque_limit.size(); ++i) {
+    const double lim = policy_.torque_limit[i];
+    const double v = applied_.tau[i];
+    if (v > lim || v < -lim) {
+      applied_.tau[i] = std::clamp(v, -lim, lim);
+      applied_.clamped = true;
+    }
+  }
+  if (applied_.clamped) ++counters_.clamped_steps;
+  return applied_;
+}
+
+PlantCore::PlantCore(std::shared_ptr<const model::ArmModel> arm, const plant::PlantConfig& cfg,
+                     const experiment::PlantPolicy& policy, double period)
+    : plant_(arm, cfg), arbiter_(policy, arm->dof()), period_(period) {
+  if (!(period_ > 0.0)) throw std::invalid_argument("PlantCore: period must be > 0");
+  m_.xp.setZero(arm->dof());
+  m_.xv.setZero(arm->dof());
+}
+
+const Measurement& PlantCore::measure() {
+  m_ = plant_.measure();
+  return m_;
+}
+
+CommandArbiter::Offer PlantCore::offer_now(const dds::TorqueCommandMsg& cmd) {
+  return arbiter_.offer(cmd, k_, k_);
+}
+
+bool PlantCore::offer_lockstep(const dds::TorqueCommandMsg& cmd, StepDecision state, StepDecision command,
+                               CommandArbiter::Offer* verdict) {
+  if (cmd.tau.size() != 0 && command.lost) {  // an empty answer carries no torque to lose
+    ++lost_;
+    return false;
+  }
+  const std::uint64_t from = cmd.state_seq + state.delay_steps + command.delay_steps;
+  const auto v = arbiter_.offer(cmd, k_, from);
+  if (verdict) *verdict = v;
+  return true;
+}
+
+const AppliedTorque& PlantCore::apply_and_advance() {
+  const AppliedTorque& a = arbiter_.select(k_, m_.xv);
+  plant_.advance(a.tau, period_);
+  ++k_;
+  return a;
+}
+
+}  // namespace dcalnet::svc

@@ -1,0 +1,157 @@
+#pragma once
+// PlantCore: the plant service without DDS — the simulated arm plus the hardware side's command
+// handling (validation, zero-order hold, clamp, safe hold) and the lockstep apply schedule.
+// Unit-testable; the service (plant_service.hpp) only moves messages in and out of it.
+//
+// Commands (CommandArbiter):
+//   offer(cmd, now_step k, applicable_from a) — a command answering state s = cmd.state_seq,
+//     usable from step a on (realtime: a = k, the tick that drained it; lockstep: a = s + d_state(s)
+//     + d_cmd(s), the emulated delays in steps). Rejected (counted, never applied):
+//       empty τ    — "the state was lost" (lockstep answer to a state the link dropped);
+//       wrong size, non-finite τ;
+//       stale      — k − s > max_command_age_steps;
+//       older      — (s, seq) not newer than the command already applied (never regress).
+//   select(k, q̇_measured) — the torque of step k:
+//       the newest pending command whose step has come (and is still fresh) → "cmd";
+//       else the last applied one (zero-order hold; zero torque before the first) → "hold";
+//       after safe_hold_after consecutive periods without a new valid command →
+//       "safe_hold": τ = −safe_hold_damping·q̇ (the plant's own sensor, what hardware would use),
+//       until a valid command arrives.
+//     then every τ_i is clamped to ±torque_limit_i (if a limit is given), counted.
+//   The outage is counted: periods in hold, periods in safe hold, episodes, the longest run.
+//
+// Step (PlantCore, both modes; the exact library-call order of the in-process loop):
+//   m = plant.measure()  → JointState k, PlantTruth k
+//   … commands offered …
+//   τ = select(k, m.xv)  → applied torque k
+//   plant.advance(τ, period)
+// With no impairment and commands answering k applicable at k, τ_k is bit-for-bit what the
+// in-process loop computes, so a lockstep run reproduces `dcalnet sim` exactly.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string_view>
+
+#include "dds/messages.hpp"
+#include "experiment/experiment.hpp"
+#include "plant/plant.hpp"
+
+namespace dcalnet::svc {
+
+enum class AppliedKind : std::uint8_t { Command, Hold, SafeHold };
+std::string_view to_string(AppliedKind k);  ///< "cmd" | "hold" | "safe_hold"
+
+struct AppliedTorque {
+  Vec tau;                       ///< after clamp [N·m]
+  AppliedKind kind = AppliedKind::Hold;
+  std::uint64_t state_seq = 0;   ///< state the applied command answered (0 before the first)
+  bool have_command = false;     ///< false: no valid command yet (zero torque or safe hold)
+  bool clamped = false;
+};
+
+struct ArbiterCounters {
+  std::uint64_t offered = 0;
+  std::uint64_t empty = 0;             ///< empty-τ answers (state lost upstream)
+  std::uint64_t rejected_size = 0;
+  std::uint64_t rejected_nonfinite = 0;
+  std::uint64_t rejected_stale = 0;
+  std::uint64_t rejected_older = 0;    ///< superseded: older than what was applied
+  std::uint64_t rejected_overflow = 0; ///< pending queue full (delays too long for it)
+  std::uint64_t steps_command = 0;     ///< steps that applied a new command
+  std::uint64_t steps_hold = 0;        ///< steps holding the previous one (or zero before the first)
+  std::uint64_t steps_safe_hold = 0;
+  std::uint64_t safe_hold_episodes = 0;
+  std::uint64_t longest_outage = 0;    ///< most consecutive steps without a new valid command
+  std::uint64_t clamped_steps = 0;
+  std::uint64_t rejected() const {
+    return rejected_size + rejected_nonfinite + rejected_stale + rejected_older + rejected_overflow;
+  }
+};
+
+class CommandArbiter {
+ public:
+  /// Pending commands waiting for their step (lockstep delays); more are rejected (overflow).
+  static constexpr std::size_t kMaxPending = 64;
+
+  enum class Offer { Accepted, Empty, BadSize, NonFinite, Stale, Older, Overflow };
+
+  /// Checks the policy (ranges, torque_limit size 0 or n); std::invalid_argument naming the key.
+  CommandArbiter(const experiment::PlantPolicy& policy, int n);
+
+  Offer offer(const dds::TorqueCommandMsg& cmd, std::uint64_t now_step, std::uint64_t applicable_from);
+  /// The torque for step k (call once per step, k increasing). Allocates nothing.
+  const AppliedTorque& select(std::uint64_t k, const Vec& qd_measured);
+
+  const AppliedTorque& applied() const { return applied_; }
+  const ArbiterCounters& counters() const { return counters_; }
+  std::size_t pending() const { return pending_count_; }
+  std::uint64_t periods_without_command() const { return since_valid_; }
+
+ private:
+  struct Pending {
+    std::uint64_t state_seq = 0, seq = 0, from = 0;
+    Vec tau;
+  };
+  bool newer_than_applied(std::uint64_t state_seq, std::uint64_t seq) const;
+
+  experiment::PlantPolicy policy_;
+  int n_;
+  std::array<Pending, kMaxPending> pending_{};
+  std::size_t pending_count_ = 0;
+  bool have_ = false;
+  std::uint64_t cur_state_seq_ = 0, cur_seq_ = 0;
+  Vec cur_tau_;
+  std::uint64_t since_valid_ = 0;  ///< consecutive steps without a new valid command
+  bool in_safe_hold_ = false;
+  AppliedTorque applied_;
+  ArbiterCounters counters_;
+};
+
+std::string_view to_string(CommandArbiter::Offer o);
+
+/// Emulated fate of one sample on a link in lockstep (from linkemu::LinkEmulator::decide).
+struct StepDecision {
+  bool lost = false;
+  std::uint64_t delay_steps = 0;
+};
+
+/// The simulated arm with its command handling, one step at a time.
+class PlantCore {
+ public:
+  PlantCore(std::shared_ptr<const model::ArmModel> arm, const plant::PlantConfig& cfg,
+            const experiment::PlantPolicy& policy, double period);
+
+  /// m = plant.measure() for step k (call first in a step).
+  const Measurement& measure();
+  const Measurement& measurement() const { return m_; }
+  std::uint64_t step() const { return k_; }
+
+  /// Realtime: a command drained at the current step, applicable now.
+  CommandArbiter::Offer offer_now(const dds::TorqueCommandMsg& cmd);
+  /// Lockstep: a command answering state s with the emulated fates of state s and of the command;
+  /// lost → dropped (counted in commands_lost); else applicable from s + d_state + d_cmd.
+  /// Returns whether it was offered, and the verdict in `verdict`.
+  bool offer_lockstep(const dds::TorqueCommandMsg& cmd, StepDecision state, StepDecision command,
+                      CommandArbiter::Offer* verdict = nullptr);
+  /// Lockstep: no answer to state k within lockstep_timeout (counted).
+  void declare_timeout() { ++timeouts_; }
+
+  /// τ = select(k, m.xv); plant.advance(τ, period); ++k. Returns the applied torque of step k.
+  const AppliedTorque& apply_and_advance();
+
+  const plant::Plant& plant() const { return plant_; }
+  const CommandArbiter& arbiter() const { return arbiter_; }
+  std::uint64_t commands_lost() const { return lost_; }   ///< emulated command-link losses
+  std::uint64_t timeouts() const { return timeouts_; }    ///< lockstep answers that never came
+  double period() const { return period_; }
+
+ private:
+  plant::Plant plant_;
+  CommandArbiter arbiter_;
+  double period_;
+  std::uint64_t k_ = 0;
+  Measurement m_;
+  std::uint64_t lost_ = 0, timeouts_ = 0;
+};
+
+}  // namespace dcalnet::svc

@@ -1,0 +1,51 @@
+#pragma once
+// What every dcalnet service shares that needs no DDS: the launcher's command-line contract,
+// logging setup, and the stop flag raised by SIGINT/SIGTERM.
+//
+//   dcalnet-<service> --experiment <run>/experiment.yaml [--dds cyclone|fastdds] [--out <run>]
+//                     [--log-level trace|debug|info|warn|error|off]
+//
+// Exit codes (all services): 0 completed (or stopped on request), 1 failed at run time,
+// 2 bad input (command line, experiment file, scenario) — the message names file/key/value.
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace dcalnet::svc {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailed = 1;
+inline constexpr int kExitBadInput = 2;
+
+struct ServiceOptions {
+  std::string service;                 ///< "planner" | "controller" | …
+  std::filesystem::path experiment;    ///< --experiment (required)
+  std::optional<std::string> dds;      ///< --dds: backend override for this process
+  std::filesystem::path out;           ///< --out: run folder ("" = the experiment file's folder)
+  std::string log_level = "info";      ///< --log-level
+};
+
+/// Parses the contract above. `add_flags` lets a service add its own options to the parser (e.g.
+/// telemetry's --record, fault-injection flags of the experiment's extra_args); anything unknown
+/// is an error. Returns std::nullopt after printing --help (the caller exits 0); throws
+/// std::invalid_argument with the parser's message on bad input.
+std::optional<ServiceOptions> parse_options(const std::string& service, int argc, char** argv,
+                                            const std::function<void(CLI::App&)>& add_flags = {});
+
+/// Sets the default spdlog logger to stderr with a "[service]" prefix at the given level;
+/// throws std::invalid_argument naming the level if unknown.
+void setup_logging(const std::string& service, const std::string& level);
+
+/// Installs SIGINT/SIGTERM handlers that raise stop_requested() (async-signal-safe: an atomic).
+void install_stop_signals();
+bool stop_requested();
+/// For tests and in-process runs: raise or clear the flag by hand.
+void request_stop();
+void clear_stop();
+
+}  // namespace dcalnet::svc
