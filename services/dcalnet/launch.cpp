@@ -1,0 +1,88 @@
+// dcalnet launch: one experiment as a distributed system (planner, controller, plant, monitor,
+// telemetry as separate processes over DDS). The work is in services/launcher/; this file is the
+// command line and the figures hook (the same gnuplot figures as `dcalnet sim`).
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "figures.hpp"
+#include "launcher/launcher.hpp"
+#include "subcommand.hpp"
+
+namespace dcalnet::cli {
+
+namespace {
+struct LaunchArgs {
+  std::string experiment;
+  std::string out;
+  std::string mode;
+  std::string dds;
+  std::string bin_dir;
+  std::string service_log_level = "info";
+  double stall_timeout = 60.0;
+  double timeout = 0.0;
+  double finish_grace = 10.0;
+  bool no_figures = false;
+  bool no_progress = false;
+};
+
+int run(const LaunchArgs& a) {
+  launcher::LaunchOptions o;
+  o.experiment_file = a.experiment;
+  o.out = a.out;
+  if (!a.mode.empty()) o.mode = experiment::mode_from_string(a.mode);
+  if (!a.dds.empty()) o.dds = a.dds;
+  o.bin_dir = a.bin_dir;
+  o.service_log_level = a.service_log_level;
+  o.stall_timeout_s = a.stall_timeout;
+  o.timeout_s = a.timeout;
+  o.finish_grace_s = a.finish_grace;
+  o.progress = !a.no_progress;
+  if (!a.no_figures) {
+    o.figures = [](const std::filesystem::path& out, const experiment::Experiment& e) {
+      const std::string title = e.scenario.name + ", " + std::string(control::to_string(e.law)) +
+                                " (" + std::string(experiment::to_string(e.mode)) + ", " +
+                                e.backend + ")";
+      const auto f = draw_run_figures(out, out, "fig_", title);
+      if (!f.theta.empty()) spdlog::info("launch: figures {}, {}, {}", f.position.filename().string(),
+                                         f.velocity.filename().string(), f.theta.filename().string());
+    };
+  }
+  return launcher::run_launch(o);
+}
+}  // namespace
+
+void register_launch(CLI::App& root, Registry& reg) {
+  auto a = std::make_shared<LaunchArgs>();
+  CLI::App* sub = root.add_subcommand(
+      "launch", "Run an experiment as separate processes over DDS and write a run folder");
+  sub->add_option("experiment", a->experiment, "experiment YAML (e.g. deploy/experiments/case2-dcal.yaml)")
+      ->required();
+  sub->add_option("--out,-o", a->out, "run folder (default runs/<name>-<timestamp>)");
+  sub->add_option("--mode", a->mode, "timing mode, overrides the file")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
+  sub->add_option("--dds", a->dds, "put every process on this backend, overrides the file")
+      ->check(CLI::IsMember({"cyclone", "fastdds"}));
+  sub->add_option("--bin-dir", a->bin_dir, "where dcalnet-<service> are (default: beside dcalnet)");
+  sub->add_option("--service-log-level", a->service_log_level, "--log-level of every service")
+      ->capture_default_str();
+  sub->add_option("--stall-timeout", a->stall_timeout, "abort when plant time stops for this long [s]")
+      ->capture_default_str();
+  sub->add_option("--timeout", a->timeout, "abort after this much wall time [s] (0 = none)")
+      ->capture_default_str();
+  sub->add_option("--finish-grace", a->finish_grace,
+                  "after the plant is done, wait this long for the others before Stop [s]")
+      ->capture_default_str();
+  sub->add_flag("--no-figures", a->no_figures, "do not draw the PNG figures");
+  sub->add_flag("--no-progress", a->no_progress, "no progress line");
+  sub->footer(
+      "Exit code 0 completed, 1 a process failed without recovery or the run aborted, 2 bad "
+      "input, 130 interrupted. The run folder gets experiment.yaml (resolved), logs/<service>.log, "
+      "the monitor's timeseries.csv/summary.json/scenario.yaml/network.json, figures and "
+      "launcher.json.");
+  reg.push_back({sub, [a] { return run(*a); }});
+}
+
+}  // namespace dcalnet::cli

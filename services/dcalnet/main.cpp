@@ -1,0 +1,45 @@
+// dcalnet — the command line: `dcalnet <subcommand> --help` for each.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <string>
+
+#include "subcommand.hpp"
+
+namespace {
+
+using Registrar = void (*)(CLI::App&, dcalnet::cli::Registry&);
+// One entry per subcommand file; a new subcommand (e.g. `launch`) adds its line here.
+constexpr Registrar kRegistrars[] = {
+    dcalnet::cli::register_sim,
+    dcalnet::cli::register_reproduce,
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dcalnet: adaptive control of a direct-drive SCARA (Sadegh & Horowitz 1990), "
+               "in-process and over DDS"};
+  app.require_subcommand(1);
+  std::string level = "info";
+  app.add_option("--log-level", level, "trace, debug, info, warn, error, critical or off")
+      ->capture_default_str();
+  dcalnet::cli::Registry reg;
+  for (Registrar r : kRegistrars) r(app, reg);
+
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(level));
+  spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+  for (const auto& r : reg) {
+    if (r.app->parsed()) {
+      try {
+        return r.action();
+      } catch (const std::exception& e) {
+        spdlog::error("{}", e.what());
+        return 1;
+      }
+    }
+  }
+  return 2;
+}

@@ -1,0 +1,31 @@
+#pragma once
+// Running several scenarios × laws in parallel with a progress display (per run and overall).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "control/control_law.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/runner.hpp"
+
+namespace dcalnet::cli {
+
+struct StudyRun {
+  std::string label;               ///< e.g. "case2/dcal"
+  scenario::Scenario scenario;
+  control::LawKind law = control::LawKind::DCAL;
+  std::filesystem::path dir;       ///< run folder ("" = in memory only)
+};
+
+/// Runs every entry on `jobs` threads (each run is single-threaded and independent); logs a
+/// progress line about once a second (each active run's % and the overall %) and one line per
+/// finished run. Results are in the order of `runs`.
+std::vector<sim::RunResult> run_many(const std::vector<StudyRun>& runs, int jobs);
+
+/// Parses a law name or throws std::invalid_argument naming the accepted ones.
+control::LawKind parse_law(const std::string& s);
+
+/// A short one-line summary of a result, for logs.
+std::string one_line(const sim::RunResult& r);
+
+}  // namespace dcalnet::cli

@@ -1,0 +1,22 @@
+#pragma once
+// The `dcalnet` command is a list of subcommands, one .cpp each. A subcommand registers itself
+// with CLI11 and hands back the action to run when it was chosen:
+//   void register_<name>(CLI::App& root, Registry& reg);   (add it to kRegistrars in main.cpp)
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace dcalnet::cli {
+
+struct Registration {
+  CLI::App* app = nullptr;           ///< the subcommand's parser
+  std::function<int()> action;      ///< runs it; returns the exit code
+};
+using Registry = std::vector<Registration>;
+
+void register_sim(CLI::App& root, Registry& reg);
+void register_reproduce(CLI::App& root, Registry& reg);
+
+}  // namespace dcalnet::cli
