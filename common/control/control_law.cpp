@@ -63,14 +63,23 @@ class Law final : public ControlLaw {
     }
     const Regressor& W = table ? d.Wd : W_;
 
-    tau.noalias() = W * theta_;
-    tau -= g_.sigma_v * ev_ + g_.sigma_p * e_;
-    tau += c_;
-    if (table) tau -= (g_.sigma_n * e_.squaredNorm()) * ev_;  // (55): f = σ_n |e|² e_v
+    // τ = W Θ̂ − F_v e_v − F_p e + c [− σ_n |e|² e_v]. Plain loops: at n = 2, r = 3 Eigen's
+    // dynamic-size product kernels cost more than the arithmetic.
+    const double damp = g_.sigma_v + (table ? g_.sigma_n * e_.squaredNorm() : 0.0);
+    tau.resize(n_);
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      double wt = 0.0;
+      for (Eigen::Index j = 0; j < r_; ++j) wt += W(i, j) * theta_[j];
+      tau[i] = wt - damp * ev_[i] - g_.sigma_p * e_[i] + c_[i];
+    }
 
     if (is_adaptive(kind_)) {
       // dΘ̂/dt = −K Wᵀ e_v (45)/(66), explicit Euler over the period with this step's W.
-      theta_.noalias() -= dt * g_.K_diag.cwiseProduct(W.transpose() * ev_);
+      for (Eigen::Index j = 0; j < r_; ++j) {
+        double wte = 0.0;
+        for (Eigen::Index i = 0; i < n_; ++i) wte += W(i, j) * ev_[i];
+        theta_[j] -= dt * g_.K_diag[j] * wte;
+      }
     }
     xhat_ += dt * u_;  // d/dt x̂_v = u (16)
   }

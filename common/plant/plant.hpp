@@ -37,6 +37,28 @@ struct PlantConfig {
   Vec q0, qd0;  ///< initial state (n entries)
 };
 
+/// The plant's integration scheme (what advance() does).
+///
+///   M(q, Θ(t)) q̈ + v(q, q̇, q̇) + c(q̇) = τ + d_q(t),   Θ(t) = arm.theta(payload.at(t)),
+///   c_i = c_cm,i sign(q̇_i) + c_l,i q̇_i while joint i moves; stiction (6) while it rests.
+///
+/// advance(τ, dt) holds τ (zero-order hold) over dt = N substeps of cfg.substep (N = round(dt /
+/// substep)). Each substep is one classic RK4 step with d_q and Θ evaluated at every stage time and
+/// the stick/slip mode frozen over the step:
+///  1. Stick test at the start of the step. Joints with q̇_i exactly 0 and c_cm,i > 0 are candidates
+///     (set S, the rest F). Solve M_FF q̈_F = τ_F + d_q − v_F − c_l,F q̇_F − c_cm,F dir_F with q̈_S = 0;
+///     joint s ∈ S needs the holding torque h_s = M_sF q̈_F + v_s − τ_s − d_q. If |h_s| ≤ c_cm,s for
+///     every s, they all stay stuck; otherwise the joint with the largest |h_s| − c_cm,s breaks away
+///     with dir_s = sign(−h_s) (friction then opposes with c_cm,s) and the test is repeated.
+///  2. RK4 over the step: stuck joints have q̇ = q̈ = 0 in every stage (they stay exactly at rest);
+///     a moving joint's Coulomb term uses its direction of motion dir_i at the step start.
+///  3. Velocity zero crossing: if a moving joint's velocity reaches or crosses zero, the crossing
+///     time is estimated by linear interpolation of its velocity, the step is redone up to that
+///     time, the joint's velocity is set to exactly 0, and the remainder of the substep starts
+///     again at 1 (so it sticks, or breaks away — possibly backwards). At most 2·kMaxJoints + 2
+///     such splits per substep; beyond that the joint is stopped at the end of the step.
+/// Joints without Coulomb friction (c_cm = 0) have smooth dynamics and never stick.
+/// No heap allocation: all state and scratch are bounded Eigen types.
 class Plant {
  public:
   Plant(std::shared_ptr<const model::ArmModel> arm, PlantConfig cfg);

@@ -1,0 +1,5 @@
+# Core benchmarks: ns per control step (ECAL vs DCAL) and per plant step. Printed, never asserted.
+add_executable(bench_core bench_core.cpp)
+target_link_libraries(bench_core PRIVATE
+  dcalnet::model dcalnet::trajectory dcalnet::control dcalnet::plant benchmark::benchmark)
+dcalnet_set_warnings(bench_core)
