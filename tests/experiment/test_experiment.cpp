@@ -286,3 +286,30 @@ TEST_F(ExperimentFile, InlineScenarioErrorsNameTheExperiment) {
 }
 
 }  // namespace
+
+// Every shipped experiment loads, and the paper's six are lockstep on Cyclone as promised.
+TEST(DeployedExperiments, AllLoadAndThePaperCasesAreLockstepCyclone) {
+  const fs::path dir = fs::path(DCALNET_SOURCE_DIR) / "deploy/experiments";
+  int n = 0;
+  for (const auto& f : fs::directory_iterator(dir)) {
+    if (f.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(f.path().string());
+    experiment::Experiment e;
+    ASSERT_NO_THROW(e = experiment::load_experiment(f.path()));
+    EXPECT_EQ(e.name, f.path().stem().string()) << "name and file stem agree";
+    ++n;
+  }
+  for (int c = 1; c <= 3; ++c)
+    for (const char* law : {"ecal", "dcal"}) {
+      const std::string name = "case" + std::to_string(c) + "-" + law;
+      const auto e = experiment::load_experiment(dir / (name + ".yaml"));
+      EXPECT_EQ(e.mode, experiment::Mode::Lockstep) << name;
+      EXPECT_EQ(e.scenario.name, "case" + std::to_string(c)) << name;
+      EXPECT_EQ(control::to_string(e.law), law) << name;
+      for (const auto& p : e.processes) EXPECT_EQ(p.backend, "cyclone") << name << " " << p.name;
+    }
+  const auto mixed = experiment::load_experiment(dir / "mixed-vendor-case2-dcal.yaml");
+  EXPECT_EQ(mixed.process("planner")->backend, "fastdds");
+  EXPECT_EQ(mixed.process("controller")->backend, "cyclone");
+  EXPECT_GE(n, 9);
+}

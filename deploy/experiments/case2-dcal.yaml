@@ -1,0 +1,11 @@
+# The paper's case ii: case i plus measurement and input disturbances, 20 s (paper figs. 7-10), with DCAL, as a distributed system:
+# planner, controller, plant and monitor as separate processes over Cyclone DDS on loopback, in
+# lockstep (virtual time: deterministic, reproduces `dcalnet sim` of the same scenario and law).
+#   dcalnet launch deploy/experiments/case2-dcal.yaml [--mode realtime] [--dds fastdds]
+# Every key not given here takes its default (common/experiment/experiment.hpp); the run folder's
+# experiment.yaml shows them all.
+name: case2-dcal
+scenario: ../scenarios/case2.yaml
+law: dcal
+mode: lockstep
+backend: cyclone

@@ -1,0 +1,719 @@
+// The experiment runner behind `dcalnet launch` (the steps are listed in launcher.hpp).
+#include "launcher/launcher.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <spdlog/spdlog.h>
+#include <thread>
+
+#include "dds/participant.hpp"
+#include "dds/qos.hpp"
+#include "dds/transport.hpp"
+#include "launcher/shm.hpp"
+#include "launcher/supervisor.hpp"
+
+namespace dcalnet::launcher {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// ---- signals: the handler only counts; the loop decides (first: stop in order, second: kill) ----
+std::atomic<int> g_signals{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+extern "C" void on_launcher_signal(int) { g_signals.fetch_add(1, std::memory_order_relaxed); }
+
+class SignalScope {
+ public:
+  SignalScope() {
+    g_signals.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = on_launcher_signal;
+    sigemptyset(&sa.sa_mask);
+    for (std::size_t i = 0; i < std::size(kSignals); ++i) ::sigaction(kSignals[i], &sa, &old_[i]);
+  }
+  ~SignalScope() {
+    for (std::size_t i = 0; i < std::size(kSignals); ++i) ::sigaction(kSignals[i], &old_[i], nullptr);
+  }
+  SignalScope(const SignalScope&) = delete;
+  SignalScope& operator=(const SignalScope&) = delete;
+
+ private:
+  static constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
+  struct sigaction old_[std::size(kSignals)] {};
+};
+
+std::string_view state_name(dds::ServiceState s) {
+  switch (s) {
+    case dds::ServiceState::Starting: return "Starting";
+    case dds::ServiceState::Ready: return "Ready";
+    case dds::ServiceState::Running: return "Running";
+    case dds::ServiceState::Stopping: return "Stopping";
+    case dds::ServiceState::Stopped: return "Stopped";
+    case dds::ServiceState::Failed: return "Failed";
+  }
+  return "?";
+}
+
+/// What the heartbeats of one service said last.
+struct ServiceView {
+  bool seen = false;
+  pid_t pid = -1;
+  dds::ServiceState state = dds::ServiceState::Starting;
+  double t = 0.0;
+  std::string detail;
+  std::uint64_t beats = 0;
+};
+
+fs::path self_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::current_path() : exe.parent_path();
+}
+
+std::string iso_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  ::localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S%z", &tm);
+  return buf;
+}
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// One launch: owns the supervisor, the launcher's DDS entities and the bookkeeping.
+class Run {
+ public:
+  Run(const LaunchOptions& o, experiment::Experiment e, fs::path out)
+      : o_(o), e_(std::move(e)), out_(std::move(out)), t0_(Clock::now()) {}
+
+  int execute();
+
+ private:
+  enum class Outcome { Completed, Failed, Aborted, Interrupted };
+
+  // --- DDS ---
+  void open_dds();
+  void close_dds();
+  void write_control(dds::ExperimentCommand c);
+  void drain_dds();
+
+  // --- processes ---
+  SupervisedSpec spec_of(const experiment::ProcessSpec& p) const;
+  bool spawn(const experiment::ProcessSpec& p);
+  /// One supervision step: reaps, restarts, reads heartbeats; false once the run must end.
+  bool step();
+  /// Waits (stepping) until `done()` or the deadline; false on deadline, interrupt or failure.
+  bool wait_until(const std::function<bool()>& done, double deadline_s, const char* what);
+  bool ready(const std::string& name) const;
+  void stop_everything(bool graceful);
+  void fail(Outcome o, std::string reason);
+  void note(const std::string& kind, const std::string& name, const std::string& msg);
+
+  // --- output ---
+  void progress(bool force);
+  void write_launcher_json(int exit_code);
+
+  const LaunchOptions& o_;
+  experiment::Experiment e_;
+  fs::path out_;
+  Clock::time_point t0_;
+  fs::path bin_dir_;
+  std::set<std::string> shm_before_;
+  std::vector<std::string> shm_removed_;
+
+  Supervisor sup_;
+  std::unique_ptr<dds::Participant> tele_, ctrl_;
+  std::unique_ptr<dds::Reader<dds::HeartbeatMsg>> hb_reader_;
+  std::unique_ptr<dds::Reader<dds::AdaptationStatusMsg>> status_reader_;
+  std::unique_ptr<dds::Writer<dds::ExperimentControlMsg>> control_writer_;
+
+  std::map<std::string, ServiceView> views_;
+  std::set<pid_t> foreign_pids_;
+  std::string last_alarm_;
+  std::uint32_t alarms_ = 0;
+
+  std::optional<Outcome> outcome_;
+  std::string reason_;
+  json events_ = json::array();
+  json outages_ = json::array();
+  std::map<std::string, std::size_t> open_outage_;  ///< service → index in outages_
+
+  double discovery_s_ = -1.0, start_s_ = -1.0, plant_done_s_ = -1.0;
+  double last_plant_t_ = -1.0, last_plant_change_s_ = 0.0;
+  bool plant_done_ = false;
+  int signals_seen_ = 0;
+  double last_progress_s_ = -10.0;
+  bool tty_ = false, bar_drawn_ = false;
+  std::vector<std::string> killed_;
+};
+
+void Run::note(const std::string& kind, const std::string& name, const std::string& msg) {
+  events_.push_back({{"t_s", seconds_since(t0_)}, {"kind", kind}, {"service", name}, {"message", msg},
+                     {"plant_t", last_plant_t_}});
+}
+
+void Run::fail(Outcome o, std::string reason) {
+  if (outcome_) return;  // the first cause is the one reported
+  outcome_ = o;
+  reason_ = std::move(reason);
+  if (bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
+  if (o == Outcome::Interrupted) spdlog::warn("launch: {}", reason_);
+  else spdlog::error("launch: {}", reason_);
+  note(o == Outcome::Interrupted ? "interrupted" : "abort", "", reason_);
+}
+
+void Run::open_dds() {
+  const auto backend = dds::backend_from_string(e_.backend);
+  if (!backend) throw std::invalid_argument("unknown backend " + e_.backend);
+  const dds::TransportConfig transport = dds::load_transport(e_.transport_file);
+  tele_ = dds::Participant::create(*backend, e_.telemetry_domain, transport);
+  ctrl_ = dds::Participant::create(*backend, e_.control_domain, transport);
+  hb_reader_ = tele_->create_reader<dds::HeartbeatMsg>(
+      "dcalnet/heartbeat", dds::load_qos_profile(e_.qos_file, "heartbeat"));
+  status_reader_ = tele_->create_reader<dds::AdaptationStatusMsg>(
+      "dcalnet/adaptation_status", dds::load_qos_profile(e_.qos_file, "status"));
+  control_writer_ = ctrl_->create_writer<dds::ExperimentControlMsg>(
+      "dcalnet/experiment_control", dds::load_qos_profile(e_.qos_file, "experiment_control"));
+}
+
+void Run::close_dds() {
+  control_writer_.reset();
+  status_reader_.reset();
+  hb_reader_.reset();
+  ctrl_.reset();
+  tele_.reset();
+}
+
+void Run::write_control(dds::ExperimentCommand c) {
+  if (!control_writer_) return;
+  dds::ExperimentControlMsg m;
+  m.experiment_id = e_.robot_id;
+  m.command = c;
+  m.scenario = e_.scenario.name;
+  m.law = std::string(control::to_string(e_.law));
+  m.seed = e_.seed;
+  const char* name = c == dds::ExperimentCommand::Start  ? "Start"
+                     : c == dds::ExperimentCommand::Stop ? "Stop"
+                                                         : "Abort";
+  if (!control_writer_->write(m)) spdlog::warn("launch: writing {} failed", name);
+  note("control", "", std::string(name) + " written");
+}
+
+void Run::drain_dds() {
+  dds::HeartbeatMsg hb;
+  while (hb_reader_ && hb_reader_->take(hb)) {
+    // Only our own children count: another experiment on the same domains must not steer this
+    // one (and is worth a warning: the two runs would mix their data).
+    const pid_t ours = sup_.pid(hb.service);
+    if (hb.pid != ours) {
+      if (foreign_pids_.insert(hb.pid).second && !sup_.records().empty()) {
+        bool old_life = false;  // a previous life of one of ours (restarted) is not foreign
+        for (const auto& r : sup_.records())
+          for (const auto& run : r.runs) old_life = old_life || run.pid == hb.pid;
+        if (!old_life)
+          spdlog::warn("launch: heartbeat of '{}' from pid {}, not one of ours: another experiment "
+                       "uses domains {}/{}?", hb.service, hb.pid, e_.control_domain,
+                       e_.telemetry_domain);
+      }
+      continue;
+    }
+    ServiceView& v = views_[hb.service];
+    const bool changed = !v.seen || v.state != hb.state || v.pid != hb.pid;
+    v.seen = true;
+    v.pid = hb.pid;
+    v.state = hb.state;
+    v.t = hb.t;
+    v.detail = hb.detail;
+    ++v.beats;
+    if (changed) {
+      spdlog::debug("launch: {} (pid {}) {}{}", hb.service, hb.pid, state_name(hb.state),
+                    hb.detail.empty() ? "" : ": " + hb.detail);
+      note("heartbeat", hb.service, std::string(state_name(hb.state)) +
+                                        (hb.detail.empty() ? "" : ": " + hb.detail));
+      if (hb.state == dds::ServiceState::Failed)
+        spdlog::error("launch: {} reports Failed: {}", hb.service, hb.detail);
+      // A restarted service that runs again closes its outage.
+      if (hb.state == dds::ServiceState::Running) {
+        if (auto it = open_outage_.find(hb.service); it != open_outage_.end()) {
+          auto& out = outages_[it->second];
+          out["resumed_wall_s"] = seconds_since(t0_);
+          out["resumed_plant_t"] = last_plant_t_;
+          open_outage_.erase(it);
+          spdlog::info("launch: {} is running again (pid {})", hb.service, hb.pid);
+        }
+      }
+    }
+    if (hb.service == "plant") {
+      if (hb.t != last_plant_t_) {
+        last_plant_t_ = hb.t;
+        last_plant_change_s_ = seconds_since(t0_);
+      }
+      if (hb.state == dds::ServiceState::Stopped && !plant_done_ && start_s_ >= 0.0) {
+        plant_done_ = true;
+        plant_done_s_ = seconds_since(t0_);
+      }
+    }
+  }
+  dds::AdaptationStatusMsg st;
+  while (status_reader_ && status_reader_->take(st)) {
+    alarms_ |= st.alarms;
+    if (!st.alarm_text.empty() && st.alarm_text != last_alarm_) {
+      if (bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
+      spdlog::warn("launch: monitor alarm at t = {:.3f} s: {}", st.t, st.alarm_text);
+      note("alarm", "monitor", st.alarm_text);
+    }
+    last_alarm_ = st.alarm_text;
+  }
+}
+
+SupervisedSpec Run::spec_of(const experiment::ProcessSpec& p) const {
+  SupervisedSpec s;
+  s.spawn.name = p.name;
+  s.spawn.argv = {(bin_dir_ / ("dcalnet-" + p.name)).string(),
+                  "--experiment", (out_ / "experiment.yaml").string(),
+                  "--dds", p.backend,
+                  "--out", out_.string(),
+                  "--log-level", o_.service_log_level};
+  for (const auto& a : p.extra_args) s.spawn.argv.push_back(a);
+  s.spawn.log_file = out_ / "logs" / (p.name + ".log");
+  s.restart = p.restart;
+  s.max_restarts = p.max_restarts;
+  return s;
+}
+
+bool Run::spawn(const experiment::ProcessSpec& p) {
+  try {
+    const pid_t pid = sup_.start(spec_of(p));
+    spdlog::info("launch: started {} (pid {}, {})", p.name, pid, p.backend);
+    note("start", p.name, "pid " + std::to_string(pid));
+    return true;
+  } catch (const ProcessError& err) {
+    fail(Outcome::Failed, err.what());
+    return false;
+  }
+}
+
+bool Run::ready(const std::string& name) const {
+  auto it = views_.find(name);
+  if (it == views_.end() || !it->second.seen) return false;
+  const auto s = it->second.state;
+  return s == dds::ServiceState::Ready || s == dds::ServiceState::Running;
+}
+
+bool Run::step() {
+  const int sig = g_signals.load(std::memory_order_relaxed);
+  if (sig > signals_seen_) {
+    signals_seen_ = sig;
+    fail(Outcome::Interrupted, "interrupted (signal): stopping every process");
+    return false;
+  }
+  for (const auto& ev : sup_.poll()) {
+    if (bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
+    const experiment::ProcessSpec* spec = e_.process(ev.name);
+    const bool optional = ev.name == "telemetry";
+    switch (ev.kind) {
+      case SupervisionEvent::Kind::Exited:
+        note("exit", ev.name, ev.message);
+        if (ev.status.ok()) {
+          spdlog::info("launch: {}", ev.message);
+          if (ev.name == "plant" && start_s_ >= 0.0 && !plant_done_) {
+            plant_done_ = true;
+            plant_done_s_ = seconds_since(t0_);
+          }
+        } else if (sup_.stopping()) {
+          spdlog::info("launch: {}", ev.message);
+        } else {
+          spdlog::error("launch: {} crashed: {} (log: {})", ev.name, ev.status.text(),
+                        (out_ / "logs" / (ev.name + ".log")).string());
+          if (!(spec && spec->restart)) {
+            if (optional) {
+              spdlog::warn("launch: {} is optional: the run goes on without it", ev.name);
+            } else {
+              fail(Outcome::Failed, ev.name + " failed (" + ev.status.text() + ") and has no restart policy");
+            }
+          }
+        }
+        break;
+      case SupervisionEvent::Kind::Restarted: {
+        spdlog::warn("launch: {} (new pid {})", ev.message, ev.new_pid);
+        note("restart", ev.name, ev.message + ", new pid " + std::to_string(ev.new_pid));
+        json out = {{"service", ev.name}, {"old_pid", ev.pid}, {"new_pid", ev.new_pid},
+                    {"exit", ev.status.text()}, {"crash_wall_s", seconds_since(t0_)},
+                    {"crash_plant_t", last_plant_t_}, {"resumed_wall_s", nullptr},
+                    {"resumed_plant_t", nullptr}};
+        open_outage_[ev.name] = outages_.size();
+        outages_.push_back(out);
+        views_[ev.name] = ServiceView{};
+        break;
+      }
+      case SupervisionEvent::Kind::GaveUp:
+      case SupervisionEvent::Kind::RestartFailed:
+        note(ev.kind == SupervisionEvent::Kind::GaveUp ? "gave_up" : "restart_failed", ev.name, ev.message);
+        if (optional) spdlog::warn("launch: {}", ev.message);
+        else fail(Outcome::Failed, ev.message);
+        break;
+    }
+  }
+  drain_dds();
+  for (const auto& [name, v] : views_)
+    if (v.seen && v.state == dds::ServiceState::Failed && name != "telemetry" &&
+        !(e_.process(name) && e_.process(name)->restart) && !sup_.stopping())
+      fail(Outcome::Failed, name + " reported Failed: " + v.detail);
+  if (outcome_) return false;
+  if (o_.timeout_s > 0.0 && seconds_since(t0_) > o_.timeout_s) {
+    fail(Outcome::Aborted, "timeout: " + std::to_string(o_.timeout_s) + " s of wall time");
+    return false;
+  }
+  return true;
+}
+
+bool Run::wait_until(const std::function<bool()>& done, double deadline_s, const char* what) {
+  while (true) {
+    if (!step()) return false;
+    if (done()) return true;
+    if (seconds_since(t0_) > deadline_s) {
+      std::string missing;
+      for (const auto& p : e_.processes) {
+        if (!p.enabled) continue;
+        auto it = views_.find(p.name);
+        const std::string st = it == views_.end() || !it->second.seen
+                                   ? "no heartbeat"
+                                   : std::string(state_name(it->second.state));
+        if (!ready(p.name)) missing += (missing.empty() ? "" : ", ") + p.name + " (" + st + ")";
+      }
+      fail(Outcome::Aborted, std::string(what) + " timed out after " +
+                                 std::to_string(e_.discovery_timeout_s) + " s; not ready: " + missing);
+      return false;
+    }
+    progress(false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+void Run::progress(bool force) {
+  if (!o_.progress) return;
+  const double now = seconds_since(t0_);
+  const double period = tty_ ? 0.2 : 1.0;
+  if (!force && now - last_progress_s_ < period) return;
+  last_progress_s_ = now;
+  const double dur = e_.scenario.duration;
+  const double t = std::max(0.0, last_plant_t_);
+  const double frac = std::clamp(t / dur, 0.0, 1.0);
+  std::string states;
+  for (const auto& p : e_.processes) {
+    if (!p.enabled) continue;
+    auto it = views_.find(p.name);
+    const std::string st = it == views_.end() || !it->second.seen ? (sup_.running(p.name) ? "up" : "-")
+                                                                  : std::string(state_name(it->second.state));
+    states += " " + p.name + ":" + st;
+  }
+  char head[160];
+  std::snprintf(head, sizeof head, "t = %7.3f / %.3f s (%3.0f%%)  wall %6.1f s ", t, dur, 100.0 * frac, now);
+  if (tty_) {
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(std::lround(frac * kWidth));
+    std::string bar(static_cast<std::size_t>(filled), '#');
+    bar.resize(kWidth, '.');
+    std::fprintf(stderr, "\r[%s] %s%s\033[K", bar.c_str(), head, states.c_str());
+    std::fflush(stderr);
+    bar_drawn_ = true;
+  } else {
+    std::fprintf(stderr, "launch: %s%s\n", head, states.c_str());
+  }
+}
+
+void Run::stop_everything(bool graceful) {
+  sup_.begin_stop();
+  const auto wait_exit = [&](double seconds) {
+    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+    while (!sup_.all_exited() && Clock::now() < end) {
+      sup_.poll();
+      drain_dds();
+      const int sig = g_signals.load(std::memory_order_relaxed);
+      if (sig > signals_seen_) {  // a second Ctrl-C: no more waiting
+        signals_seen_ = sig;
+        spdlog::warn("launch: second interrupt: killing every process");
+        note("kill", "", "second interrupt");
+        sup_.kill_all();
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  };
+  if (!sup_.all_exited()) {
+    write_control(graceful ? dds::ExperimentCommand::Stop : dds::ExperimentCommand::Abort);
+    wait_exit(o_.stop_grace_s);
+  }
+  if (!sup_.all_exited()) {
+    spdlog::info("launch: SIGTERM to the processes still running");
+    note("sigterm", "", "");
+  }
+  killed_ = sup_.stop_all(std::chrono::milliseconds(static_cast<long>(o_.term_grace_s * 1000)));
+  for (const auto& k : killed_) {
+    spdlog::error("launch: {} ignored SIGTERM for {} s: killed", k, o_.term_grace_s);
+    note("sigkill", k, "did not stop within the grace period");
+  }
+  sup_.poll();
+}
+
+int Run::execute() {
+  tty_ = ::isatty(STDERR_FILENO) == 1;
+  bin_dir_ = o_.bin_dir;
+  if (bin_dir_.empty()) {
+    const char* env = std::getenv("DCALNET_BIN_DIR");
+    bin_dir_ = env && *env ? fs::path(env) : self_dir();
+  }
+  for (const auto& p : e_.processes) {
+    const fs::path exe = bin_dir_ / ("dcalnet-" + p.name);
+    if (p.enabled && ::access(exe.c_str(), X_OK) != 0) {
+      spdlog::error("launch: service program {} not found (build it, or set --bin-dir)", exe.string());
+      return kExitBadInput;
+    }
+  }
+
+  fs::create_directories(out_ / "logs");
+  {
+    std::ofstream f(out_ / "experiment.yaml");
+    f << "# Resolved by `dcalnet launch` from " << e_.source_file << " on " << iso_now() << "\n"
+      << experiment::to_yaml(e_);
+    if (!f) {
+      spdlog::error("launch: cannot write {}", (out_ / "experiment.yaml").string());
+      return kExitBadInput;
+    }
+  }
+  shm_before_ = fastdds_shm_entries();
+  spdlog::info("launch: {} ({} {}, default backend {}, domains {}/{}) into {}", e_.name,
+               experiment::to_string(e_.mode), control::to_string(e_.law), e_.backend,
+               e_.control_domain, e_.telemetry_domain, out_.string());
+
+  SignalScope signals;
+  try {
+    open_dds();
+  } catch (const std::exception& err) {
+    fail(Outcome::Failed, std::string("cannot open the launcher's DDS participants: ") + err.what());
+  }
+
+  const double discovery_deadline = e_.discovery_timeout_s;
+  if (!outcome_) {
+    // The monitor first so that it records from the first sample; it should be Ready on its own,
+    // but if it waits for peers we go on after a quarter of the discovery budget.
+    if (spawn(*e_.process("monitor"))) {
+      const double monitor_deadline = std::min(discovery_deadline, 0.25 * discovery_deadline);
+      const auto mon_ready = [&] { return ready("monitor"); };
+      while (!outcome_ && !mon_ready() && seconds_since(t0_) < monitor_deadline) {
+        if (!step()) break;
+        progress(false);
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (!outcome_ && !mon_ready())
+        spdlog::warn("launch: monitor not Ready after {:.1f} s; starting the others anyway",
+                     monitor_deadline);
+    }
+  }
+  if (!outcome_) {
+    for (const char* name : {"planner", "plant", "controller", "telemetry"}) {
+      const auto* p = e_.process(name);
+      if (p && p->enabled && !spawn(*p)) break;
+    }
+  }
+  if (!outcome_) {
+    const auto all_ready = [&] {
+      for (const auto& p : e_.processes)
+        if (p.enabled && !ready(p.name)) return false;
+      return true;
+    };
+    if (wait_until(all_ready, discovery_deadline, "discovery")) {
+      discovery_s_ = seconds_since(t0_);
+      spdlog::info("launch: all {} services Ready after {:.2f} s: Start",
+                   std::count_if(e_.processes.begin(), e_.processes.end(),
+                                 [](const auto& p) { return p.enabled; }),
+                   discovery_s_);
+      write_control(dds::ExperimentCommand::Start);
+      start_s_ = seconds_since(t0_);
+      last_plant_change_s_ = start_s_;
+    }
+  }
+
+  // Supervision until the run ends.
+  while (!outcome_ && start_s_ >= 0.0) {
+    if (!step()) break;
+    if (sup_.all_exited()) break;
+    const double now = seconds_since(t0_);
+    if (plant_done_ && now - plant_done_s_ > o_.finish_grace_s) {
+      spdlog::info("launch: plant done {:.1f} s ago; stopping the rest", now - plant_done_s_);
+      break;
+    }
+    if (!plant_done_ && now - last_plant_change_s_ > o_.stall_timeout_s) {
+      fail(Outcome::Aborted, "stalled: plant time stuck at " + std::to_string(last_plant_t_) +
+                                 " s for " + std::to_string(o_.stall_timeout_s) + " s");
+      break;
+    }
+    progress(false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!outcome_ && plant_done_) outcome_ = Outcome::Completed;
+  if (!outcome_) fail(Outcome::Failed, "the processes ended before the plant finished");
+  progress(true);
+  if (bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
+
+  stop_everything(*outcome_ == Outcome::Completed || *outcome_ == Outcome::Interrupted);
+  close_dds();
+  shm_removed_ = clean_fastdds_shm(shm_before_);
+  if (!shm_removed_.empty())
+    spdlog::info("launch: removed {} Fast DDS segment(s) left in /dev/shm", shm_removed_.size());
+
+  // A process that failed for good, or needed SIGKILL, fails the run even if the plant finished.
+  bool any_failed = false;
+  for (const auto& r : sup_.records()) {
+    const auto* p = e_.process(r.name);
+    if (r.failed() && !(p && p->name == "telemetry")) any_failed = true;
+  }
+  if (*outcome_ == Outcome::Completed && any_failed) {
+    outcome_ = Outcome::Failed;
+    reason_ = "a process failed without recovery (see processes in launcher.json)";
+  }
+  if (*outcome_ == Outcome::Completed && o_.figures && fs::exists(out_ / "timeseries.csv")) {
+    try {
+      o_.figures(out_, e_);
+    } catch (const std::exception& err) {
+      spdlog::warn("launch: figures: {}", err.what());
+    }
+  }
+  const int code = *outcome_ == Outcome::Completed     ? kExitCompleted
+                   : *outcome_ == Outcome::Interrupted ? kExitInterrupted
+                                                       : kExitFailed;
+  write_launcher_json(code);
+  const char* words[] = {"completed", "FAILED", "ABORTED", "interrupted"};
+  spdlog::info("launch: {} in {:.1f} s: {}{}", words[static_cast<int>(*outcome_)],
+               seconds_since(t0_), out_.string(), reason_.empty() ? "" : " (" + reason_ + ")");
+  return code;
+}
+
+void Run::write_launcher_json(int exit_code) {
+  const char* words[] = {"completed", "failed", "aborted", "interrupted"};
+  json procs = json::array();
+  for (const auto& r : sup_.records()) {
+    const auto* p = e_.process(r.name);
+    json runs = json::array();
+    for (const auto& run : r.runs) {
+      json j = {{"pid", run.pid}, {"started_s", run.started_s}, {"ended_s", run.ended_s},
+                {"stopped_by_launcher", run.stopped_by_launcher},
+                {"killed_by_launcher", run.killed_by_launcher}};
+      if (run.status) {
+        j["exit"] = run.status->text();
+        j["exit_code"] = run.status->signaled ? json(nullptr) : json(run.status->code);
+        j["signal"] = run.status->signaled ? json(run.status->signal) : json(nullptr);
+      }
+      runs.push_back(j);
+    }
+    const auto v = views_.find(r.name);
+    json last = nullptr;
+    if (v != views_.end() && v->second.seen)
+      last = {{"state", std::string(state_name(v->second.state))}, {"t", v->second.t},
+              {"detail", v->second.detail}, {"beats", v->second.beats}};
+    procs.push_back({{"name", r.name}, {"backend", p ? p->backend : ""},
+                     {"command", spec_of(*p).spawn.argv}, {"log", "logs/" + r.name + ".log"},
+                     {"restart_policy", r.restart}, {"max_restarts", r.max_restarts},
+                     {"restarts", r.restarts()}, {"failed", r.failed()}, {"runs", runs},
+                     {"last_heartbeat", last}});
+  }
+  const double wall = seconds_since(t0_);
+  json j = {
+      {"experiment", e_.name},
+      {"source", e_.source_file},
+      {"out", fs::absolute(out_).string()},
+      {"mode", std::string(experiment::to_string(e_.mode))},
+      {"law", std::string(control::to_string(e_.law))},
+      {"backend", e_.backend},
+      {"domains", {{"control", e_.control_domain}, {"telemetry", e_.telemetry_domain}}},
+      {"scenario", e_.scenario.name},
+      {"duration_s", e_.scenario.duration},
+      {"started", iso_now()},
+      {"outcome", words[static_cast<int>(*outcome_)]},
+      {"reason", reason_},
+      {"exit_code", exit_code},
+      {"wall_time_s", wall},
+      {"discovery_s", discovery_s_},
+      {"run_s", start_s_ >= 0.0 ? (plant_done_ ? plant_done_s_ : wall) - start_s_ : -1.0},
+      {"plant_t_last", last_plant_t_},
+      {"restarts_total", 0},
+      {"processes", procs},
+      {"outages", outages_},
+      {"killed", killed_},
+      {"alarms", alarms_},
+      {"foreign_heartbeat_pids", std::vector<pid_t>(foreign_pids_.begin(), foreign_pids_.end())},
+      {"shm_removed", shm_removed_},
+      {"events", events_},
+  };
+  int restarts = 0;
+  for (const auto& r : sup_.records()) restarts += r.restarts();
+  j["restarts_total"] = restarts;
+  std::ofstream(out_ / "launcher.json") << j.dump(2) << "\n";
+}
+
+}  // namespace
+
+fs::path default_out(const std::string& name) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  ::localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+  return fs::path("runs") / (name + "-" + buf);
+}
+
+experiment::Experiment resolve(const LaunchOptions& o) {
+  experiment::Experiment e = experiment::load_experiment(o.experiment_file);
+  if (o.mode) e.mode = *o.mode;
+  if (o.dds) experiment::set_backend_all(e, *o.dds);
+  experiment::validate(e);
+  return e;
+}
+
+int run_launch(const LaunchOptions& o) {
+  experiment::Experiment e;
+  try {
+    e = resolve(o);
+  } catch (const experiment::ExperimentError& err) {
+    spdlog::error("{}", err.what());
+    return kExitBadInput;
+  }
+  const fs::path out = fs::absolute(o.out.empty() ? default_out(e.name) : o.out).lexically_normal();
+  for (const char* f : {"launcher.json", "timeseries.csv", "experiment.yaml"}) {
+    if (fs::exists(out / f)) {
+      spdlog::error("launch: {} already holds a run ({} exists): choose another --out",
+                    out.string(), f);
+      return kExitBadInput;
+    }
+  }
+  // Validate the DDS files here so that a bad one is reported as input, not as a failed run.
+  try {
+    (void)dds::load_transport(e.transport_file);
+    for (const char* prof : {"heartbeat", "status", "experiment_control"})
+      (void)dds::load_qos_profile(e.qos_file, prof);
+  } catch (const std::exception& err) {
+    spdlog::error("{}", err.what());
+    return kExitBadInput;
+  }
+  Run run(o, std::move(e), out);
+  return run.execute();
+}
+
+}  // namespace dcalnet::launcher

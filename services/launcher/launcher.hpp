@@ -1,0 +1,58 @@
+#pragma once
+// `dcalnet launch`: runs one experiment as a distributed system on this host.
+//
+//   1. resolves the experiment (flags override the file) and writes <out>/experiment.yaml;
+//   2. joins the telemetry domain (heartbeats, adaptation status) and the control domain
+//      (experiment control) with participants of its own;
+//   3. starts the monitor, waits for its Ready heartbeat, starts the other services, waits until
+//      every one is Ready (all within discovery_timeout_s), then writes Start;
+//   4. supervises: a crashed process is reported and restarted when its ProcessSpec says so; one
+//      that fails for good aborts the run (telemetry excepted: it is a viewer); a plant whose time
+//      stops advancing for stall_timeout_s aborts it too; progress is shown every second;
+//   5. stops: when the plant is done the others get finish_grace_s to finish on their own, then
+//      Stop, then SIGTERM, then SIGKILL (also on Ctrl-C; a second Ctrl-C kills at once);
+//   6. completes the run folder: figures (a hook: the CLI draws them), launcher.json, and removes
+//      Fast DDS /dev/shm segments its children left behind.
+// Exit code: 0 completed, 1 a process failed without recovery (or the run aborted), 2 bad input,
+// 130 interrupted.
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "experiment/experiment.hpp"
+
+namespace dcalnet::launcher {
+
+inline constexpr int kExitCompleted = 0;
+inline constexpr int kExitFailed = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInterrupted = 130;
+
+struct LaunchOptions {
+  std::filesystem::path experiment_file;
+  std::filesystem::path out;                ///< "" = runs/<name>-<timestamp>
+  std::optional<experiment::Mode> mode;     ///< --mode
+  std::optional<std::string> dds;           ///< --dds: every process on this backend
+  std::filesystem::path bin_dir;            ///< where dcalnet-<service> are ("" = beside this exe)
+  std::string service_log_level = "info";   ///< --log-level passed to every service
+  double stall_timeout_s = 60.0;            ///< abort when plant time does not advance this long
+  double timeout_s = 0.0;                   ///< abort after this much wall time (0 = none)
+  double finish_grace_s = 10.0;             ///< after the plant is done, before Stop
+  double stop_grace_s = 5.0;                ///< after Stop, before SIGTERM
+  double term_grace_s = 3.0;                ///< after SIGTERM, before SIGKILL (services: 2 s)
+  bool progress = true;                     ///< a line a second (a bar on a TTY)
+  /// Draws the figures of a completed run folder (the CLI passes B's gnuplot code).
+  std::function<void(const std::filesystem::path& out, const experiment::Experiment&)> figures;
+};
+
+/// Applies the flags to a loaded experiment and re-validates it.
+experiment::Experiment resolve(const LaunchOptions& o);
+
+/// Runs it; returns the exit code above. Installs SIGINT/SIGTERM/SIGHUP handlers for its duration.
+int run_launch(const LaunchOptions& o);
+
+/// The default run folder: runs/<name>-<YYYYmmdd-HHMMSS>.
+std::filesystem::path default_out(const std::string& name);
+
+}  // namespace dcalnet::launcher
