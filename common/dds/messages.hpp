@@ -27,8 +27,11 @@ struct TorqueCommandMsg {
   std::string law;               ///< "eccl" | "ecal" | "dccl" | "dcal"
 };
 
-/// A chunk of a run's DCAL table; a whole table travels as many chunks. Keyed by
-/// (table_id, first_row) so that transient-local keep-last-1 per instance keeps every chunk.
+/// A chunk of a run's DCAL table; a whole table travels as many chunks, in row order. Keyed by
+/// table_id only: the keep-all, transient-local "table" QoS keeps every chunk in that instance's
+/// history and DDS delivers one instance's samples in write order, so a late reader gets the
+/// table complete and in order. On the wire the rows are flattened (idl/dcalnet.idl); TableRow::t
+/// is not sent and is restored as (first_row + i) * row_period.
 struct TableChunkMsg {
   std::uint32_t table_id = 0;    ///< key
   std::uint32_t version = 0;

@@ -52,6 +52,18 @@ void check_consistency(const QosProfile& p, Fail&& fail) {
       p.max_samples_per_instance > p.max_samples)
     fail("max_samples_per_instance", q(p.max_samples_per_instance) + " exceeds max_samples (" +
                                          std::to_string(p.max_samples) + ")");
+  // Fast DDS (check_allocation_consistency): a finite max_samples needs finite per-instance and
+  // instance limits whose product it covers.
+  if (p.max_samples != -1) {
+    if (p.max_instances == -1 || p.max_samples_per_instance == -1)
+      fail("max_samples", q(p.max_samples) +
+                              " is finite but max_instances or max_samples_per_instance is -1");
+    if (static_cast<long long>(p.max_samples) <
+        static_cast<long long>(p.max_instances) * p.max_samples_per_instance)
+      fail("max_samples", q(p.max_samples) + " is less than max_instances x max_samples_per_instance (" +
+                              std::to_string(p.max_instances) + " x " +
+                              std::to_string(p.max_samples_per_instance) + ")");
+  }
 }
 
 QosProfile parse_profile(const YAML::Node& node, const std::filesystem::path& file,

@@ -41,14 +41,19 @@
 //   max_instances,        | else ≥ 1             |                                 |   any value ≤ 0 as −1
 //   max_samples_per_inst. |                      |                                 |
 //   name                  | profile name         | not a DDS policy: effective_qos() returns the name it was created with
+//   (Cyclone only)        | durability_service   | history and limits mirrored into dds_qset_durability_service, since
+//                         |                      | Cyclone retains that much for transient-local late joiners (Fast DDS
+//                         |                      | retains the writer history itself)
 // Durations are rounded to whole nanoseconds; a read-back duration of infinity maps to 0 where 0
 // means infinite. Policies not listed keep the DDS-spec defaults, which both vendors share
 // (shared ownership, by-reception-timestamp destination order); Fast DDS additionally turns
 // DataSharing off (ENVIRONMENT.md pitfall 6). Latency budget is a hint only (neither vendor delays
 // for it) and 0 keeps the DDS default; it still takes part in matching (offered ≤ requested).
 //
-// The loader also rejects what a vendor would refuse at entity creation (INCONSISTENT_POLICY):
-// keep_last with history_depth > max_samples_per_instance, max_samples_per_instance > max_samples.
+// The loader also rejects what either vendor would refuse at entity creation (INCONSISTENT_POLICY):
+// keep_last with history_depth > max_samples_per_instance, max_samples_per_instance > max_samples
+// (Cyclone); a finite max_samples with an unlimited max_instances or max_samples_per_instance, or
+// below max_instances × max_samples_per_instance (Fast DDS).
 #include <filesystem>
 #include <map>
 #include <stdexcept>

@@ -1,0 +1,78 @@
+// Every IDL type round-trips between two separate processes with bit-identical values, in every
+// direction: Cyclone→Cyclone, Fast→Fast, Cyclone→Fast, Fast→Cyclone (dds_probe pub and sub).
+// Domain ids 100..135: one per (direction, type).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "child_process.hpp"
+#include "dds_test_util.hpp"
+
+namespace dds = dcalnet::dds;
+using dcalnet::test::ChildProcess;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct Case {
+  dds::Backend pub, sub;
+  std::string type;
+  int domain;
+  int count;
+};
+
+std::vector<Case> all_cases() {
+  // 50 samples of each type cover every vector length and special value of probe_samples.cpp
+  // (its patterns repeat with periods ≤ 17); tables send 24 chunks of 0..400 rows with all n, r.
+  const std::array<std::string, 9> types{"joint_state",    "torque_command",    "table_chunk",
+                                         "param_estimate", "plant_truth",       "adaptation_status",
+                                         "link_stats",     "heartbeat",         "experiment_control"};
+  using B = dds::Backend;
+  const std::array<std::pair<B, B>, 4> dirs{{{B::Cyclone, B::Cyclone},
+                                             {B::FastDds, B::FastDds},
+                                             {B::Cyclone, B::FastDds},
+                                             {B::FastDds, B::Cyclone}}};
+  std::vector<Case> out;
+  int domain = 100;
+  for (const auto& [p, s] : dirs)
+    for (const auto& t : types) out.push_back({p, s, t, domain++, t == "table_chunk" ? 24 : 50});
+  return out;
+}
+
+std::string name(const ::testing::TestParamInfo<Case>& info) {
+  const auto& c = info.param;
+  return std::string(dds::to_string(c.pub)) + "_to_" + std::string(dds::to_string(c.sub)) + "_" + c.type;
+}
+
+class RoundTrip : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RoundTrip, EverySampleArrivesBitIdentical) {
+  const Case& c = GetParam();
+  DCALNET_SKIP_UNLESS_BUILT(c.pub);
+  DCALNET_SKIP_UNLESS_BUILT(c.sub);
+  const std::string tag = name({c, 0});
+  const auto dir = dcalnet::test::log_dir(tag);
+  auto args = [&](const char* role, dds::Backend b) {
+    return std::vector<std::string>{dcalnet::test::kProbe, role, "--backend", std::string(dds::to_string(b)),
+                                    "--type", c.type, "--domain", std::to_string(c.domain),
+                                    "--topic", dcalnet::test::unique_topic(tag), "--qos",
+                                    dcalnet::test::kTestQos.string(), "--profile", "roundtrip",
+                                    "--count", std::to_string(c.count), "--timeout-ms", "30000"};
+  };
+  // Publisher first: transient-local keep-all, so the subscriber gets everything whenever it
+  // matches; the publisher stays until the subscriber has acknowledged and left.
+  ChildProcess pub(args("pub", c.pub), dir / "pub.log");
+  ChildProcess sub(args("sub", c.sub), dir / "sub.log");
+  // 40 s > the probes' own 30 s timeout, so they report before being killed.
+  const auto sub_rc = sub.wait_for(40s);
+  const auto pub_rc = pub.wait_for(40s);
+  EXPECT_EQ(sub_rc, 0) << "subscriber log:\n" << sub.log() << "\npublisher log:\n" << pub.log();
+  EXPECT_EQ(pub_rc, 0) << "publisher log:\n" << pub.log();
+  if (!HasFailure()) std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Dds, RoundTrip, ::testing::ValuesIn(all_cases()), name);
+
+}  // namespace
