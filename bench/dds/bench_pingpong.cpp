@@ -3,6 +3,7 @@
 //   bench_pingpong                          all four pairs (pinger->ponger): cyclone->cyclone,
 //                                           fastdds->fastdds, cyclone->fastdds, fastdds->cyclone
 //   bench_pingpong --pair fastdds:cyclone -n 5000 --rate 1000
+//   bench_pingpong --pair fastdds:fastdds --fast-shm     Fast DDS with its SHM transport added
 //
 // The pinger (this process) spawns itself as the ponger (--role pong) with posix_spawn and reaps it
 // whatever happens. The ponger echoes every ping from its listener; the pinger stamps the echo in
@@ -77,9 +78,10 @@ std::string pong_topic(const std::string& tag) { return "dcalnet_bench/pong/" + 
 
 // ---------------------------------------------------------------------------------------------
 // Ponger: echo every ping until the stop ping, the parent's death or a hard timeout.
-int run_pong(dds::Backend backend, int domain, const std::string& tag, int max_seconds) {
+int run_pong(dds::Backend backend, int domain, const std::string& tag, int max_seconds,
+             const dds::TransportConfig& transport) {
   prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the pinger
-  auto p = dds::Participant::create(backend, domain);
+  auto p = dds::Participant::create(backend, domain, transport);
   auto w = p->create_writer<dds::JointStateMsg>(pong_topic(tag), bench_qos());
   auto r = p->create_reader<dds::JointStateMsg>(ping_topic(tag), bench_qos());
   std::mutex m;
@@ -171,11 +173,13 @@ void sleep_until_ns(std::int64_t t_ns) {
 // ---------------------------------------------------------------------------------------------
 // Pinger: spawns the ponger, probes, then N timed round trips at `rate_hz`.
 Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std::string& tag, int n,
-                int warmup, double rate_hz, std::chrono::milliseconds timeout) {
+                int warmup, double rate_hz, std::chrono::milliseconds timeout,
+                const dds::TransportConfig& transport) {
   Result res;
   res.pair = std::string(dds::to_string(ping_b)) + "->" + std::string(dds::to_string(pong_b));
+  if (transport.shared_memory) res.pair += "+shm";  // no spaces: RESULT is key=value
 
-  auto p = dds::Participant::create(ping_b, domain);
+  auto p = dds::Participant::create(ping_b, domain, transport);
   auto w = p->create_writer<dds::JointStateMsg>(ping_topic(tag), bench_qos());
   auto r = p->create_reader<dds::JointStateMsg>(pong_topic(tag), bench_qos());
 
@@ -199,8 +203,11 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
     }
   });
 
-  Child child({"bench_pingpong", "--role", "pong", "--backend", std::string(dds::to_string(pong_b)),
-               "--domain", std::to_string(domain), "--tag", tag});
+  std::vector<std::string> child_args{"bench_pingpong", "--role", "pong", "--backend",
+                                     std::string(dds::to_string(pong_b)), "--domain",
+                                     std::to_string(domain), "--tag", tag};
+  if (transport.shared_memory) child_args.emplace_back("--fast-shm");
+  Child child(child_args);
 
   dds::JointStateMsg ping;
   ping.robot_id = 1;
@@ -285,6 +292,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> pairs;
   int n = 5000, warmup = 200, domain = -1, timeout_ms = 200, max_seconds = 600;
   double rate = 1000.0;
+  bool fast_shm = false;
   app.add_option("--role", role, "ping (default) or pong (internal: spawned by the pinger)")
       ->check(CLI::IsMember({"ping", "pong"}));
   app.add_option("--pair", pairs,
@@ -299,11 +307,16 @@ int main(int argc, char** argv) {
   app.add_option("--backend", backend, "pong role: its backend");
   app.add_option("--tag", tag, "pong role: topic suffix");
   app.add_option("--max-seconds", max_seconds, "pong role: exit after this long");
+  app.add_flag("--fast-shm", fast_shm, "Fast DDS participants add the shared-memory transport");
   CLI11_PARSE(app, argc, argv);
 
   try {
     if (domain < 0) domain = 100 + static_cast<int>(getpid() % 100);
-    if (role == "pong") return run_pong(parse_backend(backend), domain, tag, max_seconds);
+    dds::TransportConfig transport;  // loopback only
+    transport.shared_memory = fast_shm;  // Cyclone ignores it
+    if (role == "pong") {
+      return run_pong(parse_backend(backend), domain, tag, max_seconds, transport);
+    }
 
     if (pairs.empty()) {
       pairs = {"cyclone:cyclone", "fastdds:fastdds", "cyclone:fastdds", "fastdds:cyclone"};
@@ -315,7 +328,8 @@ int main(int argc, char** argv) {
       if (colon == std::string::npos) throw std::invalid_argument("--pair wants A:B, got " + pr);
       const auto a = parse_backend(pr.substr(0, colon)), b = parse_backend(pr.substr(colon + 1));
       const std::string t = std::to_string(getpid()) + "_" + std::to_string(index++);
-      Result res = run_ping(a, b, domain, t, n, warmup, rate, std::chrono::milliseconds(timeout_ms));
+      Result res = run_ping(a, b, domain, t, n, warmup, rate, std::chrono::milliseconds(timeout_ms),
+                            transport);
       std::printf("RESULT pair=%s samples=%d lost=%d median_us=%.1f p99_us=%.1f mean_us=%.1f "
                   "min_us=%.1f max_us=%.1f%s%s\n",
                   res.pair.c_str(), res.samples, res.lost, res.median_us, res.p99_us, res.mean_us,

@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# bench/dds/run_pingpong.sh — DDS round trips through the dcalnet adapter (bench_pingpong: the four
+# Cyclone/Fast DDS pairs) next to Cyclone's own ddsperf ping/pong in the same run, on loopback only;
+# prints a table with each pair's median and p99 RTT and their ratios to ddsperf's.
+#
+#   ../shared/tools/netguard bench/dds/run_pingpong.sh [BUILD_DIR]     (default BUILD_DIR: build)
+#   N=5000 RATE=1000 bench/dds/run_pingpong.sh build-fastdds
+#
+# ddsperf prints percentiles per 1 s window only; its figures here are count-weighted over the
+# windows (median: weighted median of the window medians; p99: weighted mean of the window p99s).
+# Same payload size (84 B serialized, = JointStateMsg with n = 2) and reliable keep-last-1 on both.
+set -euo pipefail
+top="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+bdir="${1:-$top/build}"
+[[ "$bdir" = /* ]] || bdir="$top/$bdir"
+bin="$bdir/bin/bench_pingpong"
+N="${N:-5000}"
+RATE="${RATE:-1000}"
+SIZE=84
+
+[ -x "$bin" ] || { echo "run_pingpong: $bin not built (cmake --build $bdir --target bench_pingpong)" >&2; exit 2; }
+command -v ddsperf >/dev/null || { echo "run_pingpong: ddsperf not found (cyclonedds-tools)" >&2; exit 2; }
+
+tmp="$(mktemp -d)"
+pong_pid=""
+cleanup() {
+  if [ -n "$pong_pid" ] && kill -0 "$pong_pid" 2>/dev/null; then
+    kill "$pong_pid" 2>/dev/null || true
+    wait "$pong_pid" 2>/dev/null || true
+  fi
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+
+# Loopback only (shared/ENVIRONMENT.md): no multicast, unicast discovery to 127.0.0.1.
+cat > "$tmp/cyclone-lo.xml" <<'EOF'
+<CycloneDDS xmlns="https://cdds.io/config"><Domain Id="any">
+  <General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General>
+  <Discovery><Peers><Peer address="127.0.0.1"/></Peers><ParticipantIndex>auto</ParticipantIndex>
+    <MaxAutoParticipantIndex>32</MaxAutoParticipantIndex></Discovery>
+</Domain></CycloneDDS>
+EOF
+
+# Domains of their own, so that concurrent runs on the machine do not discover each other.
+ddsperf_domain=$((200 + $$ % 30))
+bench_domain=$((100 + $$ % 100))
+duration=$(( (N + RATE - 1) / RATE + 1 ))
+
+echo "== ddsperf ping ${RATE}Hz size $SIZE, ${duration}s (domain $ddsperf_domain)"
+CYCLONEDDS_URI="file://$tmp/cyclone-lo.xml" ddsperf -i "$ddsperf_domain" -D $((duration + 5)) pong \
+  > "$tmp/ddsperf-pong.log" 2>&1 &
+pong_pid=$!
+sleep 0.5
+CYCLONEDDS_URI="file://$tmp/cyclone-lo.xml" ddsperf -i "$ddsperf_domain" -D "$duration" \
+  ping "${RATE}Hz" size "$SIZE" > "$tmp/ddsperf-ping.log" 2>&1 || true
+kill "$pong_pid" 2>/dev/null || true
+wait "$pong_pid" 2>/dev/null || true
+pong_pid=""
+
+# "... size 84 mean 40.2us min 17.2us 50% 35.9us 90% 56.8us 99% 102.9us max 553.2us cnt 828"
+read -r dp_count dp_median dp_p99 < <(awk '
+  / size [0-9]+ mean / {
+    for (i = 1; i <= NF; i++) {
+      if ($i == "50%") m = $(i + 1); if ($i == "99%") p = $(i + 1); if ($i == "cnt") c = $(i + 1)
+    }
+    sub(/us$/, "", m); sub(/us$/, "", p); n++; med[n] = m + 0; p99[n] = p + 0; cnt[n] = c + 0
+  }
+  END {
+    if (n == 0) { print 0, "nan", "nan"; exit }
+    total = 0; ps = 0
+    for (i = 1; i <= n; i++) { total += cnt[i]; ps += cnt[i] * p99[i] }
+    for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++)
+      if (med[j] < med[i]) { t = med[i]; med[i] = med[j]; med[j] = t; t = cnt[i]; cnt[i] = cnt[j]; cnt[j] = t }
+    acc = 0
+    for (i = 1; i <= n; i++) { acc += cnt[i]; if (acc * 2 >= total) { wm = med[i]; break } }
+    printf "%d %.1f %.1f\n", total, wm, (total > 0 ? ps / total : 0)
+  }' "$tmp/ddsperf-ping.log")
+echo "ddsperf: $dp_count round trips, median ${dp_median} us, p99 ${dp_p99} us"
+
+echo "== bench_pingpong -n $N --rate $RATE (domain $bench_domain)"
+status=0
+"$bin" -n "$N" --rate "$RATE" --domain "$bench_domain" | tee "$tmp/bench.log" || status=$?
+
+echo
+echo "| pair (ping->pong) | samples | lost | RTT median [us] | RTT p99 [us] | median / ddsperf | p99 / ddsperf |"
+echo "| --- | --- | --- | --- | --- | --- | --- |"
+awk -v dm="$dp_median" -v dp="$dp_p99" '
+  function val(k,   i, kv) { for (i = 2; i <= NF; i++) { split($i, kv, "="); if (kv[1] == k) return kv[2] } return "" }
+  function ratio(a, b) { return (b + 0 > 0) ? sprintf("%.2f", a / b) : "n/a" }
+  /^RESULT / {
+    printf "| %s | %s | %s | %s | %s | %s | %s |\n", val("pair"), val("samples"), val("lost"),
+      val("median_us"), val("p99_us"), ratio(val("median_us"), dm), ratio(val("p99_us"), dp)
+  }' "$tmp/bench.log"
+echo "| ddsperf ping/pong (Cyclone) | $dp_count | - | $dp_median | $dp_p99 | 1.00 | 1.00 |"
+exit "$status"
