@@ -100,6 +100,7 @@ void Plant::classify(double t, const Vec& tau) {
     stuck_[ui] = qd_[i] == 0.0 && fr.coulomb[i] > 0.0;
     dir_[ui] = sgn(qd_[i]);
   }
+  if (std::none_of(stuck_.begin(), stuck_.begin() + n_, [](bool b) { return b; })) return;
   // Release the joint whose holding torque most exceeds its stiction limit, one at a time: a
   // released joint changes what the others must hold. At most n rounds.
   for (int round = 0; round < n_; ++round) {

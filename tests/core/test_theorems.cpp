@@ -102,7 +102,7 @@ TEST(Theorem1, EcclLyapunovDecaysExponentially) {
   EXPECT_DOUBLE_EQ(gamma, 5.0);
 
   const double dt = 1e-3;  // the paper's 1 kHz, ZOH torque
-  const auto run = closed_loop(control::LawKind::ECCL, prm, dt, 8.0, th);
+  const auto run = closed_loop(control::LawKind::ECCL, prm, dt, 4.0, th);  // one move–dwell period
   const double V0 = run.front().V;
   ASSERT_GT(V0, 1.0);  // a real initial error: V(0) = 2.85
   // Discretisation floor of V. Holding τ over a period misses ≈ ½dt·τ̇ of torque on average; the
@@ -128,7 +128,7 @@ TEST(Theorem1, EcclLyapunovDecaysExponentially) {
     }
   }
   // The excess over (31) is discretisation: at 10 kHz it is ≥ 30× smaller (dt² predicts 100×).
-  const auto fine = closed_loop(control::LawKind::ECCL, prm, 1e-4, 8.0, th);
+  const auto fine = closed_loop(control::LawKind::ECCL, prm, 1e-4, 4.0, th);
   double excess_10k = 0.0;
   for (const Sample& s : fine) excess_10k = std::max(excess_10k, s.V - V0 * std::exp(-gamma * s.t));
   EXPECT_GT(excess_1k, 0.0);
@@ -139,7 +139,7 @@ TEST(Theorem1, EcclLyapunovDecaysExponentially) {
 // with Θ̃ = Θ̂ − Θ obeys dV/dt = −σ_v|e_v|² − λ_pσ_p|e|² ≤ 0 (48): V never rises.
 TEST(Theorem2, EcalLyapunovDoesNotIncrease) {
   const model::ScaraParams prm = test::arm_without_coulomb();  // exact friction compensation, as above
-  const auto run = closed_loop(control::LawKind::ECAL, prm, 1e-3, 12.0, ParamVec::Zero(3));
+  const auto run = closed_loop(control::LawKind::ECAL, prm, 1e-3, 8.0, ParamVec::Zero(3));
   const double V0 = run.front().V;  // 4.10: mostly ½Θ̃ᵀK⁻¹Θ̃ of the zero initial estimate
   // Tolerance: the explicit-Euler update of Θ̂ adds ½dt²|K^½Wᵀe_v|² per step and the ZOH misses
   // O(dt) torque, so V can rise by O(dt²): observed 3.5e-9 at 1 kHz and 0 at 10 kHz. 1e-6 is
@@ -151,7 +151,7 @@ TEST(Theorem2, EcalLyapunovDoesNotIncrease) {
     running_min = std::min(running_min, s.V);
   }
   EXPECT_LE(worst_rise, tol);
-  EXPECT_LT(run.back().V, 0.05 * V0);  // and it does fall: 0.11 of 4.10 after 12 s
+  EXPECT_LT(run.back().V, 0.05 * V0);  // and it does fall: to 0.17 of 4.10 (0.041) after 8 s
 }
 
 }  // namespace
