@@ -23,7 +23,7 @@ struct LaunchArgs {
   std::string service_log_level = "info";
   double stall_timeout = 60.0;
   double timeout = 0.0;
-  double finish_grace = 10.0;
+  double finish_grace = 30.0;
   bool no_figures = false;
   bool no_progress = false;
 };
@@ -73,7 +73,7 @@ void register_launch(CLI::App& root, Registry& reg) {
   sub->add_option("--timeout", a->timeout, "abort after this much wall time [s] (0 = none)")
       ->capture_default_str();
   sub->add_option("--finish-grace", a->finish_grace,
-                  "after the plant is done, wait this long for the others before Stop [s]")
+                  "after the plant is done, wait at most this long for the monitor before Stop [s]")
       ->capture_default_str();
   sub->add_flag("--no-figures", a->no_figures, "do not draw the PNG figures");
   sub->add_flag("--no-progress", a->no_progress, "no progress line");

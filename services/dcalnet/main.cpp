@@ -14,6 +14,9 @@ using Registrar = void (*)(CLI::App&, dcalnet::cli::Registry&);
 constexpr Registrar kRegistrars[] = {
     dcalnet::cli::register_sim,
     dcalnet::cli::register_reproduce,
+#if DCALNET_HAVE_LAUNCH
+    dcalnet::cli::register_launch,  // launch.cpp (needs the DDS build)
+#endif
 };
 
 }  // namespace

@@ -122,6 +122,8 @@ class Run {
   /// Waits (stepping) until `done()` or the deadline; false on deadline, interrupt or failure.
   bool wait_until(const std::function<bool()>& done, double deadline_s, const char* what);
   bool ready(const std::string& name) const;
+  /// Reported Stopped, or exited.
+  bool done(const std::string& name) const;
   void stop_everything(bool graceful);
   void fail(Outcome o, std::string reason);
   void note(const std::string& kind, const std::string& name, const std::string& msg);
@@ -315,6 +317,12 @@ bool Run::ready(const std::string& name) const {
   if (it == views_.end() || !it->second.seen) return false;
   const auto s = it->second.state;
   return s == dds::ServiceState::Ready || s == dds::ServiceState::Running;
+}
+
+bool Run::done(const std::string& name) const {
+  if (!sup_.running(name)) return true;
+  auto it = views_.find(name);
+  return it != views_.end() && it->second.seen && it->second.state == dds::ServiceState::Stopped;
 }
 
 bool Run::step() {
@@ -556,8 +564,15 @@ int Run::execute() {
     if (!step()) break;
     if (sup_.all_exited()) break;
     const double now = seconds_since(t0_);
+    // The plant is done, and the monitor (which writes the run folder) too: Stop the rest. The
+    // others may wait for Stop by design; finish_grace_s bounds a monitor that never says done.
+    if (plant_done_ && done("monitor")) {
+      spdlog::info("launch: plant and monitor done: stopping the rest");
+      break;
+    }
     if (plant_done_ && now - plant_done_s_ > o_.finish_grace_s) {
-      spdlog::info("launch: plant done {:.1f} s ago; stopping the rest", now - plant_done_s_);
+      spdlog::warn("launch: plant done {:.1f} s ago, monitor not: stopping everything",
+                   now - plant_done_s_);
       break;
     }
     if (!plant_done_ && now - last_plant_change_s_ > o_.stall_timeout_s) {

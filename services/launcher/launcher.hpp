@@ -9,8 +9,9 @@
 //   4. supervises: a crashed process is reported and restarted when its ProcessSpec says so; one
 //      that fails for good aborts the run (telemetry excepted: it is a viewer); a plant whose time
 //      stops advancing for stall_timeout_s aborts it too; progress is shown every second;
-//   5. stops: when the plant is done the others get finish_grace_s to finish on their own, then
-//      Stop, then SIGTERM, then SIGKILL (also on Ctrl-C; a second Ctrl-C kills at once);
+//   5. stops: once the plant and the monitor are done (Stopped or exited; at most finish_grace_s
+//      after the plant), Stop; then SIGTERM, then SIGKILL (also on Ctrl-C; a second Ctrl-C kills
+//      at once);
 //   6. completes the run folder: figures (a hook: the CLI draws them), launcher.json, and removes
 //      Fast DDS /dev/shm segments its children left behind.
 // Exit code: 0 completed, 1 a process failed without recovery (or the run aborted), 2 bad input,
@@ -38,7 +39,7 @@ struct LaunchOptions {
   std::string service_log_level = "info";   ///< --log-level passed to every service
   double stall_timeout_s = 60.0;            ///< abort when plant time does not advance this long
   double timeout_s = 0.0;                   ///< abort after this much wall time (0 = none)
-  double finish_grace_s = 10.0;             ///< after the plant is done, before Stop
+  double finish_grace_s = 30.0;             ///< after the plant is done: the monitor's bound
   double stop_grace_s = 5.0;                ///< after Stop, before SIGTERM
   double term_grace_s = 3.0;                ///< after SIGTERM, before SIGKILL (services: 2 s)
   bool progress = true;                     ///< a line a second (a bar on a TTY)
