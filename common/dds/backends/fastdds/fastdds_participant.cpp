@@ -196,12 +196,17 @@ struct Core {
 // Status events and matched counts common to a writer's and a reader's listener state.
 // Events raised before on_event() installed a handler (Fast DDS matches, and finds incompatible
 // QoS, inside create_datareader/create_datawriter already) are kept and replayed to the handler.
+//
+// Lock order: Fast DDS calls listeners with the entity's own lock held, and a listener takes cb_m.
+// So no other thread may call into Fast DDS while holding cb_m — or call a user handler under it
+// that might (on_event/on_data hand over earlier events/samples without cb_m held).
 struct EventSink {
   static constexpr std::size_t kMaxPending = 32;
 
-  std::mutex cb_m;  ///< held while a handler runs, so closing waits for it
+  std::mutex cb_m;  ///< held while a listener-thread handler runs, so closing waits for it
   EventHandler handler;
   std::vector<Event> pending;
+  bool replaying = false;  ///< on_event() is handing `pending` over from the caller's thread
   bool closed = false;
 
   std::mutex match_m;
@@ -211,18 +216,34 @@ struct EventSink {
   void emit(Event::Kind kind, int count, std::string policy = {}) {
     std::lock_guard lk(cb_m);
     if (closed) return;
-    if (handler) {
+    if (handler && !replaying) {
       handler(Event{kind, count, std::move(policy)});
     } else if (pending.size() < kMaxPending) {
       pending.push_back(Event{kind, count, std::move(policy)});
     }
   }
   void set_handler(EventHandler h) {
-    std::lock_guard lk(cb_m);
-    handler = std::move(h);
-    if (!handler) return;
-    for (const Event& e : pending) handler(e);
-    pending.clear();
+    EventHandler local;
+    std::vector<Event> batch;
+    {
+      std::lock_guard lk(cb_m);
+      handler = std::move(h);
+      if (!handler || pending.empty()) return;
+      replaying = true;  // listeners queue meanwhile: events stay in order
+    }
+    for (;;) {
+      {
+        std::lock_guard lk(cb_m);
+        if (closed || pending.empty()) {
+          replaying = false;
+          return;
+        }
+        batch.swap(pending);
+        local = handler;
+      }
+      for (const Event& e : batch) local(e);
+      batch.clear();
+    }
   }
   void set_matched(int n) {
     {
@@ -348,7 +369,10 @@ class FastReader final : public Reader<T> {
     T msg{};
     Throttle drops;
 
-    // Takes everything available and hands it to the handler (cb_m held).
+    bool user_draining = false;  ///< on_data() is handing earlier samples over (caller's thread)
+    bool missed = false;         ///< data arrived meanwhile: on_data() takes it too
+
+    // Takes everything available and hands it to the handler (listener thread, cb_m held).
     void drain(fdds::DataReader* r) {
       fdds::SampleInfo info;
       while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
@@ -367,7 +391,12 @@ class FastReader final : public Reader<T> {
     }
     void on_data_available(fdds::DataReader* r) override {
       std::lock_guard lk(cb_m);
-      if (!closed && data_handler) drain(r);  // no handler: samples wait for take()
+      if (closed || !data_handler) return;  // no handler: samples wait for take()
+      if (user_draining) {
+        missed = true;
+        return;
+      }
+      drain(r);
     }
     void on_subscription_matched(fdds::DataReader*,
                                  const fdds::SubscriptionMatchedStatus& s) override {
@@ -435,12 +464,32 @@ class FastReader final : public Reader<T> {
     return false;
   }
 
-  // Samples that arrived before the handler was installed are handed over at once (from this
-  // thread); later ones from Fast DDS's listener thread.
+  // Samples that arrived before the handler was installed are handed over at once, from this
+  // thread and in order (the listener leaves new ones to this loop meanwhile); later ones come
+  // from Fast DDS's listener thread.
   void on_data(std::function<void(const T&)> handler) override {
-    std::lock_guard lk(state_->cb_m);
-    state_->data_handler = std::move(handler);
-    if (state_->data_handler) state_->drain(reader_);
+    std::function<void(const T&)> local;
+    {
+      std::lock_guard lk(state_->cb_m);
+      state_->data_handler = std::move(handler);
+      if (!state_->data_handler) return;
+      state_->user_draining = true;
+      local = state_->data_handler;
+    }
+    T msg{};
+    for (;;) {
+      if (take(msg)) {
+        local(msg);
+        continue;
+      }
+      std::lock_guard lk(state_->cb_m);
+      if (state_->missed && !state_->closed) {
+        state_->missed = false;
+        continue;
+      }
+      state_->user_draining = false;
+      return;
+    }
   }
 
   int matched_writers() const override {
