@@ -10,7 +10,8 @@
 //   first state: law.reset(m, row, Θ̂₀) with Θ̂₀ = resumed estimate (restart) or the scenario's Θ̂(0)
 //                (adaptive) / fixed Θ (ECCL, DCCL); then dt = period.
 //   later:       dt = (k − k_last)·period, so a skipped state integrates the elapsed time.
-//   law.step(m, row, dt, τ) → TorqueCommand{state_seq = k, τ}, ParameterEstimate{seq = k, Θ̂}.
+//   law.step(m, row, dt, τ) → TorqueCommand{state_seq = k, τ},
+//                             ParameterEstimate{seq = k, Θ̂ that τ_k used (before its update)}.
 //   A state with k ≤ k_last (repeat or reordered) is ignored; a malformed one (size, non-finite)
 //   is rejected. Both are counted.
 //

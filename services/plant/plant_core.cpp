@@ -205,4 +205,60 @@ const AppliedTorque& PlantCore::apply_and_advance() {
   return a;
 }
 
+LoopMonitor::LoopMonitor(std::uint64_t max_age_steps, std::uint64_t late_after, std::size_t window)
+    : max_age_(max_age_steps), late_after_(late_after), ring_(std::max<std::size_t>(window, max_age_steps + 2)) {}
+
+void LoopMonitor::state_sent(std::uint64_t k, std::int64_t send_ns) {
+  // A ring slot is reused only after its state was settled (tick() keeps the window short).
+  if (k >= settled_ + ring_.size()) settle(k + 1 - ring_.size());
+  Slot& s = ring_[k % ring_.size()];
+  s.seq = k;
+  s.send_ns = send_ns;
+  s.used = true;
+  s.answered = false;
+  sent_end_ = std::max(sent_end_, k + 1);
+}
+
+void LoopMonitor::answer(std::uint64_t seq, std::int64_t arrival_ns, std::uint64_t now) {
+  Slot& s = ring_[seq % ring_.size()];
+  if (!s.used || s.seq != seq || seq < settled_) {
+    ++repeats_;  // too old to tell (already settled), or never sent by this incarnation
+    return;
+  }
+  if (s.answered) {
+    ++repeats_;
+    return;
+  }
+  s.answered = true;
+  ++answered_;
+  hist_.add(arrival_ns - s.send_ns);
+  if (now > seq + late_after_) ++late_;
+}
+
+void LoopMonitor::settle(std::uint64_t k) {
+  for (; settled_ < k && settled_ < sent_end_; ++settled_) {
+    Slot& s = ring_[settled_ % ring_.size()];
+    if (s.used && s.seq == settled_ && !s.answered) ++lost_;
+    s.used = false;
+  }
+  settled_ = std::max(settled_, std::min(k, sent_end_));
+}
+
+void LoopMonitor::tick(std::uint64_t k) {
+  if (k > max_age_ + 1) settle(k - max_age_ - 1);
+}
+
+void LoopMonitor::finish(std::uint64_t k_end) { settle(k_end); }
+
+void LoopMonitor::fill(dds::LinkStatsMsg& out) const {
+  out.delivered = answered_;
+  out.lost = lost_;
+  out.duplicated = repeats_;
+  out.reordered = late_;
+  out.latency_p50_us = hist_.quantile_ns(0.50) * 1e-3;
+  out.latency_p90_us = hist_.quantile_ns(0.90) * 1e-3;
+  out.latency_p99_us = hist_.quantile_ns(0.99) * 1e-3;
+  out.latency_max_us = static_cast<double>(hist_.max_ns()) * 1e-3;
+}
+
 }  // namespace dcalnet::svc

@@ -32,8 +32,11 @@
 #include <memory>
 #include <string_view>
 
+#include <vector>
+
 #include "dds/messages.hpp"
 #include "experiment/experiment.hpp"
+#include "linkemu/link_stats.hpp"
 #include "plant/plant.hpp"
 
 namespace dcalnet::svc {
@@ -152,6 +155,46 @@ class PlantCore {
   std::uint64_t k_ = 0;
   Measurement m_;
   std::uint64_t lost_ = 0, timeouts_ = 0;
+};
+
+/// The plant's view of the loop: for every state k it sent, did an answer come back, how fast
+/// (arrival − send, both CLOCK_REALTIME), and in time? A state unanswered when it leaves the
+/// window of max_command_age_steps (its command would be stale anyway) is lost; an answer that
+/// arrives once the plant is past step k + late_after is late (realtime: 1 — it missed the tick
+/// that would have applied it; lockstep: 0 — it came after the timeout).
+class LoopMonitor {
+ public:
+  LoopMonitor(std::uint64_t max_age_steps, std::uint64_t late_after, std::size_t window = 4096);
+
+  void state_sent(std::uint64_t k, std::int64_t send_ns);
+  /// An answer to state s (non-empty or empty) arrived at arrival_ns while the plant is at step now.
+  void answer(std::uint64_t s, std::int64_t arrival_ns, std::uint64_t now);
+  /// The plant reached step k: states older than k − max_age are settled.
+  void tick(std::uint64_t k);
+  /// End of run at step k_end (exclusive): every state sent is settled.
+  void finish(std::uint64_t k_end);
+
+  std::uint64_t answered() const { return answered_; }
+  std::uint64_t lost() const { return lost_; }
+  std::uint64_t late() const { return late_; }
+  std::uint64_t repeats() const { return repeats_; }
+  const linkemu::LatencyHistogram& latency() const { return hist_; }
+  /// As a LinkStatsMsg "loop": delivered = answered, lost, duplicated = repeats, reordered = late.
+  void fill(dds::LinkStatsMsg& out) const;
+
+ private:
+  void settle(std::uint64_t k);
+  struct Slot {
+    std::uint64_t seq = 0;
+    std::int64_t send_ns = 0;
+    bool used = false, answered = false;
+  };
+  std::uint64_t max_age_, late_after_;
+  std::vector<Slot> ring_;
+  std::uint64_t settled_ = 0;  ///< states < settled_ are settled
+  std::uint64_t sent_end_ = 0; ///< one past the newest state sent
+  std::uint64_t answered_ = 0, lost_ = 0, late_ = 0, repeats_ = 0;
+  linkemu::LatencyHistogram hist_;
 };
 
 }  // namespace dcalnet::svc

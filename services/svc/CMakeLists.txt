@@ -1,14 +1,16 @@
 # Service kit shared by every dcalnet-<service>:
-#   dcalnet_svc      pure: command line, logging, stop signals, the DCAL table's chunk codec
+#   dcalnet_svc      pure: command line, logging, stop signals, the DCAL table's chunk codec,
+#                    the experiment's link configs
 #   dcalnet_svc_dds  the DDS side of the lifecycle (participants, heartbeat, experiment control)
-add_library(dcalnet_svc STATIC options.cpp table_transfer.cpp)
+add_library(dcalnet_svc STATIC options.cpp table_transfer.cpp links.cpp)
 add_library(dcalnet::svc ALIAS dcalnet_svc)
 target_include_directories(dcalnet_svc PUBLIC ${PROJECT_SOURCE_DIR}/services)
 target_link_libraries(dcalnet_svc
-  PUBLIC dcalnet::core dcalnet::trajectory dcalnet::scenario spdlog::spdlog
+  PUBLIC dcalnet::core dcalnet::trajectory dcalnet::scenario dcalnet::experiment dcalnet::linkemu
+         spdlog::spdlog
   PRIVATE CLI11::CLI11 dcalnet::warnings)
 
-if(DCALNET_BUILD_DDS AND TARGET dcalnet::dds AND TARGET dcalnet::experiment AND TARGET dcalnet::linkemu AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node.cpp)
+if(DCALNET_BUILD_DDS AND TARGET dcalnet::dds AND TARGET dcalnet::experiment AND TARGET dcalnet::linkemu)
   add_library(dcalnet_svc_dds STATIC node.cpp)
   add_library(dcalnet::svc_dds ALIAS dcalnet_svc_dds)
   target_link_libraries(dcalnet_svc_dds

@@ -1,0 +1,426 @@
+#include "monitor/monitor_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "analysis/metrics.hpp"
+#include "model/scara_model.hpp"
+
+namespace dcalnet::svc {
+
+// --- StepAligner ---------------------------------------------------------------------------------
+
+StepAligner::StepAligner(int n, int r, const ParamVec& theta_hat0, std::size_t window)
+    : n_(n), r_(r), ring_(std::max<std::size_t>(window, 2)), last_theta_hat_(theta_hat0) {
+  for (auto& s : ring_) {
+    s.theta_hat.setZero(r_);
+    s.tau.setZero(n_);
+  }
+  last_tau_.setZero(n_);
+}
+
+void StepAligner::make_room(std::uint64_t seq) {
+  // Data ran a whole window ahead of the oldest incomplete row: emit rows with what they have.
+  while (seq >= next_ + ring_.size()) {
+    AlignedRow row;
+    if (!next(row, true)) {  // nothing known at all for next_ (no truth ever): skip it
+      Slot& s = ring_[next_ % ring_.size()];
+      s.truth = s.est = s.applied = false;
+      ++next_;
+      continue;
+    }
+    ++counters_.forced;
+    forced_.push_back(std::move(row));
+  }
+}
+
+StepAligner::Slot* StepAligner::slot_for(std::uint64_t seq) {
+  if (seq < next_) {
+    ++counters_.late;
+    return nullptr;
+  }
+  if (seq >= next_ + ring_.size()) make_room(seq);
+  Slot& s = ring_[seq % ring_.size()];
+  if (s.seq != seq) {
+    s.seq = seq;
+    s.truth = s.est = s.applied = false;
+  }
+  horizon_ = std::max(horizon_, seq + 1);
+  return &s;
+}
+
+void StepAligner::add_truth(const dds::PlantTruthMsg& m) {
+  Slot* s = slot_for(m.seq);
+  if (!s) return;
+  if (s->truth) {
+    ++counters_.duplicates;
+    return;
+  }
+  s->t = m;
+  s->truth = true;
+}
+
+void StepAligner::add_estimate(const dds::ParamEstimateMsg& m) {
+  if (!max_est_seq_ || m.seq > *max_est_seq_) max_est_seq_ = m.seq;
+  Slot* s = slot_for(m.seq);
+  if (!s) return;
+  if (s->est) {
+    ++counters_.duplicates;
+    return;
+  }
+  s->theta_hat = m.theta_hat;
+  s->est = true;
+}
+
+void StepAligner::add_applied(const dds::TorqueCommandMsg& m) {
+  Slot* s = slot_for(m.seq);
+  if (!s) return;
+  if (s->applied) {
+    ++counters_.duplicates;
+    return;
+  }
+  s->tau = m.tau;
+  s->law = m.law;
+  s->state_seq = m.state_seq;
+  s->applied = true;
+}
+
+bool StepAligner::next(AlignedRow& out, bool force) {
+  if (!forced_.empty()) {
+    out = std::move(forced_.front());
+    forced_.erase(forced_.begin());
+    return true;
+  }
+  Slot& s = ring_[next_ % ring_.size()];
+  const bool mine = s.seq == next_;
+  const bool truth = mine && s.truth, est = mine && s.est, applied = mine && s.applied;
+  // Estimate k can no longer come once a later one was seen (the controller writes in order).
+  const bool est_settled = est || (max_est_seq_ && *max_est_seq_ > next_);
+  if (!force && !(truth && applied && est_settled)) return false;
+  if (!truth && !have_truth_) return false;  // nothing to build a row from
+  if (truth) {
+    last_truth_ = s.t;
+    have_truth_ = true;
+  } else {
+    ++counters_.truth_missing;
+  }
+  if (est) {
+    last_theta_hat_ = s.theta_hat;
+  } else {
+    ++counters_.estimate_carried;
+  }
+  if (applied) {
+    last_tau_ = s.tau;
+  } else {
+    ++counters_.applied_missing;
+  }
+  out.seq = next_;
+  out.t = truth ? s.t.t : last_truth_.t;  // a carried truth keeps its own time (counted)
+  out.q = last_truth_.q;
+  out.qd = last_truth_.qd;
+  out.theta = last_truth_.theta;
+  out.payload = last_truth_.payload_mass;
+  out.theta_hat = last_theta_hat_;
+  out.tau = last_tau_;
+  if (applied) {
+    out.applied = s.law;
+    out.state_seq = s.state_seq;
+  } else {
+    out.applied.clear();
+  }
+  out.estimate_carried = !est;
+  out.truth_missing = !truth;
+  out.applied_missing = !applied;
+  s.truth = s.est = s.applied = false;
+  ++next_;
+  ++counters_.rows;
+  return true;
+}
+
+// --- MonitorCore ---------------------------------------------------------------------------------
+
+namespace {
+double v_of(control::LawKind law, const analysis::LyapunovValues& v) {
+  switch (law) {
+    case control::LawKind::ECCL: return v.v24;
+    case control::LawKind::ECAL: return v.v46;
+    case control::LawKind::DCCL: return v.v56;
+    case control::LawKind::DCAL: return v.v67;
+  }
+  return v.v67;
+}
+const char* state_name(dds::ServiceState s) {
+  switch (s) {
+    case dds::ServiceState::Starting: return "Starting";
+    case dds::ServiceState::Ready: return "Ready";
+    case dds::ServiceState::Running: return "Running";
+    case dds::ServiceState::Stopping: return "Stopping";
+    case dds::ServiceState::Stopped: return "Stopped";
+    case dds::ServiceState::Failed: return "Failed";
+  }
+  return "?";
+}
+nlohmann::json link_json(const dds::LinkStatsMsg& l) {
+  return {{"delivered", l.delivered},           {"lost", l.lost},
+          {"duplicated", l.duplicated},         {"reordered", l.reordered},
+          {"latency_p50_us", l.latency_p50_us}, {"latency_p90_us", l.latency_p90_us},
+          {"latency_p99_us", l.latency_p99_us}, {"latency_max_us", l.latency_max_us}};
+}
+std::uint64_t json_u64(const nlohmann::json& j, const char* key) {
+  if (!j.is_object()) return 0;
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number_unsigned() ? it->get<std::uint64_t>() : 0;
+}
+}  // namespace
+
+MonitorCore::MonitorCore(const MonitorConfig& cfg)
+    : cfg_(cfg),
+      arm_(std::make_shared<const model::ScaraModel>(cfg.scenario.arm)),
+      traj_(trajectory::make_trajectory(cfg.scenario.trajectory, arm_->dof())),
+      aligner_(arm_->dof(), arm_->param_count(),
+               control::is_adaptive(cfg.law) ? cfg.scenario.theta_hat0 : cfg.scenario.theta_fixed(*arm_),
+               cfg.window),
+      rec_([&] {
+        sim::RecorderConfig rc;
+        rc.dir = cfg.out_dir;
+        rc.law = std::string(control::to_string(cfg.law));
+        rc.scenario = cfg.scenario;
+        rc.arm = arm_;
+        return rc;
+      }()),
+      dwell_(arm_->param_count()) {
+  smp_.resize(arm_->dof(), arm_->param_count());
+  status_.robot_id = 0;
+}
+
+MonitorCore::~MonitorCore() = default;
+
+void MonitorCore::raise(std::uint32_t bit, const std::string& text) {
+  status_.alarm_text = text;
+  if (alarms_ & bit) return;
+  alarms_ |= bit;
+  status_.alarms = alarms_;
+  alarm_log_.emplace_back(status_.t, text);
+  status_due_ = true;  // a new alarm is published at once
+}
+
+void MonitorCore::on_estimate(const dds::ParamEstimateMsg& m) {
+  ++estimates_;
+  status_.robot_id = m.robot_id;
+  aligner_.add_estimate(m);
+}
+
+void MonitorCore::record(const AlignedRow& row) {
+  if (row.applied == "safe_hold") {
+    ++safe_hold_rows_;
+    if (!in_safe_hold_) ++safe_hold_episodes_;
+    in_safe_hold_ = true;
+    raise(kAlarmSafeHold, "plant in safe hold at t = " + std::to_string(row.t) + " s");
+  } else {
+    in_safe_hold_ = false;
+    if (row.applied == "hold") ++hold_rows_;
+    if (row.applied == "cmd") ++cmd_rows_;
+  }
+  if (stopped_) return;
+  // Row k's desired sample and W_d, computed as build_dcal_table computes row k.
+  const double tk = static_cast<double>(row.seq) * cfg_.scenario.control_period;
+  traj_->sample(tk, des_);
+  arm_->desired_regressor(des_.xd, des_.vd, des_.ad, Wd_);
+  smp_.t = row.t;
+  smp_.q = row.q;
+  smp_.qd = row.qd;
+  smp_.xd = des_.xd;
+  smp_.vd = des_.vd;
+  smp_.ad = des_.ad;
+  smp_.theta_hat = row.theta_hat;
+  smp_.theta = row.theta;
+  smp_.tau = row.tau;
+  smp_.set_errors(cfg_.scenario.gains.lambda_p);
+  rec_.add(smp_, &Wd_);
+  dwell_.add(row.t, des_.vd, des_.ad, row.theta_hat);
+  if (const char* why = analysis::divergence_reason(smp_, analysis::DivergenceBound{})) {
+    stopped_ = true;
+    stop_reason_ = std::string("diverged: ") + why;
+    rec_.stop_early(row.t, stop_reason_, true);
+    status_.t = row.t;
+    raise(kAlarmInstability, "t = " + std::to_string(row.t) + " s: " + stop_reason_);
+  }
+  update_status(row);
+}
+
+void MonitorCore::update_status(const AlignedRow& row) {
+  const double e_norm = smp_.e.norm();
+  if (e_norm > cfg_.thresholds.instability_e)
+    raise(kAlarmInstability, "t = " + std::to_string(row.t) + " s: |e| = " + std::to_string(e_norm) +
+                                 " rad > " + std::to_string(cfg_.thresholds.instability_e));
+  const double drift = dwell_.max_drift();
+  if (drift > cfg_.thresholds.drift)
+    raise(kAlarmDrift, "t = " + std::to_string(row.t) + " s: Θ̂ drifted " + std::to_string(drift) +
+                           " over a dwell (> " + std::to_string(cfg_.thresholds.drift) + ")");
+  if (++since_status_ < static_cast<std::uint64_t>(std::max(1, cfg_.thresholds.status_every)) && !status_due_)
+    return;
+  since_status_ = 0;
+  status_.t = row.t;
+  status_.theta_error_norm = (row.theta_hat - row.theta).norm();
+  if (!rec_.trace().empty()) {
+    const auto& tp = rec_.trace().back();
+    status_.lyapunov_v = v_of(cfg_.law, tp.v);
+    status_.pe_index = tp.pe;
+  }
+  status_.drift = drift;
+  status_.alarms = alarms_;
+  status_due_ = true;
+}
+
+bool MonitorCore::take_status_due() {
+  const bool due = status_due_;
+  status_due_ = false;
+  return due;
+}
+
+std::size_t MonitorCore::process(bool force, std::uint64_t until) {
+  std::size_t n = 0;
+  for (;;) {
+    const bool f = force && aligner_.next_seq() < until;
+    if (!aligner_.next(row_, f)) break;
+    record(row_);
+    ++n;
+  }
+  return n;
+}
+
+void MonitorCore::on_link_stats(const dds::LinkStatsMsg& m) {
+  links_[m.link] = m;
+  const double total = static_cast<double>(m.delivered + m.lost);
+  if (m.lost >= cfg_.thresholds.link_loss_min && total > 0.0 &&
+      static_cast<double>(m.lost) / total > cfg_.thresholds.link_loss_fraction)
+    raise(kAlarmLinkLoss, "link " + m.link + " lost " + std::to_string(m.lost) + " of " +
+                              std::to_string(m.delivered + m.lost));
+}
+
+void MonitorCore::on_heartbeat(const dds::HeartbeatMsg& m, double wall_s) {
+  auto [it, fresh] = services_.try_emplace(m.service);
+  ServiceView& v = it->second;
+  if (fresh) {
+    v.first_s = wall_s;
+  } else {
+    const double gap = wall_s - v.last_s;
+    v.max_gap_s = std::max(v.max_gap_s, gap);
+    if (v.in_gap) {
+      v.in_gap = false;
+      v.gap_total_s += gap;
+    }
+    if (m.pid != v.pid) {
+      ++v.restarts;
+      raise(kAlarmOutage, m.service + " restarted (pid " + std::to_string(v.pid) + " → " +
+                              std::to_string(m.pid) + ")");
+    }
+  }
+  v.pid = m.pid;
+  v.last_s = wall_s;
+  ++v.beats;
+  if (m.state == dds::ServiceState::Failed && v.state != dds::ServiceState::Failed) {
+    ++v.failed;
+    raise(kAlarmOutage, m.service + " failed: " + m.detail);
+  }
+  v.state = m.state;
+  v.detail = m.detail;
+  if (!m.detail.empty() && m.detail.front() == '{') {
+    auto j = nlohmann::json::parse(m.detail, nullptr, /*allow_exceptions=*/false);
+    if (j.is_object()) v.counters = std::move(j);
+  }
+  if (m.service == "controller") {
+    const auto misses = json_u64(v.counters, "deadline_misses") + json_u64(v.counters, "dds_deadline_missed");
+    if (misses >= cfg_.thresholds.deadline_misses && cfg_.thresholds.deadline_misses > 0)
+      raise(kAlarmDeadline, "controller: " + std::to_string(misses) + " state deadline misses");
+  }
+}
+
+void MonitorCore::check_heartbeats(double wall_s) {
+  for (auto& [name, v] : services_) {
+    if (v.state == dds::ServiceState::Stopped || v.state == dds::ServiceState::Failed || v.in_gap) continue;
+    if (wall_s - v.last_s > cfg_.thresholds.heartbeat_gap_s) {
+      v.in_gap = true;
+      ++v.gaps;
+      raise(kAlarmOutage, "no heartbeat from " + name + " for " + std::to_string(wall_s - v.last_s) + " s");
+    }
+  }
+}
+
+const nlohmann::json* MonitorCore::counters_of(const std::string& service) const {
+  const auto it = services_.find(service);
+  return it == services_.end() || !it->second.counters.is_object() ? nullptr : &it->second.counters;
+}
+
+std::optional<std::uint64_t> MonitorCore::plant_steps_done() const {
+  const auto* c = counters_of("plant");
+  if (!c || !c->contains("steps_done")) return std::nullopt;
+  return (*c)["steps_done"].get<std::uint64_t>();
+}
+
+nlohmann::json MonitorCore::network_json() const {
+  using nlohmann::json;
+  json links = json::object();
+  for (const auto& [name, l] : links_) links[name] = link_json(l);
+  const json* plant = counters_of("plant");
+  const json* ctl = counters_of("controller");
+  const json empty = json::object();
+  const json& p = plant ? *plant : empty;
+  const json& c = ctl ? *ctl : empty;
+  json loop = json::object();
+  if (const auto it = links_.find("loop"); it != links_.end())
+    loop = {{"p50", it->second.latency_p50_us}, {"p90", it->second.latency_p90_us},
+            {"p99", it->second.latency_p99_us}, {"max", it->second.latency_max_us},
+            {"answered", it->second.delivered}};
+  json hb = json::object();
+  for (const auto& [name, v] : services_)
+    hb[name] = {{"beats", v.beats},         {"last_state", state_name(v.state)},
+                {"pid", v.pid},             {"restarts", v.restarts},
+                {"failed", v.failed},       {"max_gap_s", v.max_gap_s},
+                {"gaps_over_threshold", v.gaps}, {"gap_total_s", v.gap_total_s},
+                {"first_seen_s", v.first_s}, {"last_seen_s", v.last_s}};
+  json alarms = json::array();
+  for (const auto& [t, text] : alarm_log_) alarms.push_back({{"t", t}, {"text", text}});
+  const auto& a = aligner_.counters();
+  return {
+      {"links", links},
+      {"loop_latency_us", loop},
+      {"commands",
+       {{"lost", json_u64(p, "loop_lost")},
+        {"late", json_u64(p, "loop_late")},
+        {"rejected", p.contains("rejected") ? p["rejected"] : json(nullptr)},
+        {"lost_emulated", json_u64(p, "commands_lost_emulated")},
+        {"lockstep_timeouts", json_u64(p, "lockstep_timeouts")},
+        {"empty_answers", json_u64(p, "empty_answers")}}},
+      {"deadline_misses",
+       {{"controller", json_u64(c, "deadline_misses")}, {"dds", json_u64(c, "dds_deadline_missed")}}},
+      {"safe_hold",
+       {{"periods", safe_hold_rows_}, {"episodes", safe_hold_episodes_},
+        {"plant_periods", json_u64(p, "safe_hold_steps")}}},
+      {"hold_periods", hold_rows_},
+      {"applied_commands", cmd_rows_},
+      {"controller", ctl ? *ctl : json(nullptr)},
+      {"plant", plant ? *plant : json(nullptr)},
+      {"heartbeats", hb},
+      {"monitor",
+       {{"rows", a.rows}, {"estimates", estimates_}, {"estimate_carried", a.estimate_carried},
+        {"truth_missing", a.truth_missing}, {"applied_missing", a.applied_missing},
+        {"late_samples", a.late}, {"duplicates", a.duplicates}, {"forced_rows", a.forced}}},
+      {"alarms", {{"bits", alarms_}, {"raised", alarms}}},
+  };
+}
+
+nlohmann::json MonitorCore::finish(bool complete, const std::string& reason, const nlohmann::json& extra) {
+  if (finished_) return summary_;
+  finished_ = true;
+  if (!complete && !stopped_) rec_.stop_early(smp_.t, reason, false);
+  nlohmann::json x = extra;
+  x["steps"] = rec_.samples();
+  x["alarms"] = alarms_;
+  summary_ = rec_.finish(x, complete && !stopped_);
+  if (!cfg_.out_dir.empty())
+    sim::write_file_atomic(cfg_.out_dir / "network.json", network_json().dump(2) + "\n");
+  return summary_;
+}
+
+}  // namespace dcalnet::svc

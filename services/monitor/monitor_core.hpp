@@ -1,0 +1,206 @@
+#pragma once
+// MonitorCore: the monitor service without DDS — rebuilds the run from the telemetry topics,
+// evaluates it along the way and writes the run folder. Unit-testable with hand-made messages.
+//
+// Alignment (StepAligner): row k of the run is
+//   t, true q, q̇, Θ(t)           from PlantTruth k
+//   x_d, ẋ_d, ẍ_d, W_d           from the scenario's trajectory at t = k·period (computed here
+//                                exactly as build_dcal_table computes row k)
+//   Θ̂                            from ParameterEstimate k (the Θ̂ τ_k used); a state the
+//                                controller never answered carries the previous Θ̂ (counted)
+//   τ                            from the applied torque k (what the plant applied)
+// and is emitted in seq order once truth k and applied k are in and estimate k is in or can no
+// longer come (a later estimate was seen: the controller publishes in seq order). A window of
+// `window` rows bounds the wait: when data runs further ahead, the oldest row is emitted with
+// what it has (missing parts carried, counted). Rows go to sim::Recorder exactly as the
+// in-process loop feeds it, so an unimpaired lockstep run writes the same timeseries.csv.
+//
+// Along the run (every status_every rows): V of the law's Lyapunov function ((24)/(46)/(56)/(67)),
+// |Θ̃|, the PE index λ_min(∫W_dᵀW_d) over pe_window (Recorder), and the dwell drift |ΔΘ̂| (analysis::
+// DwellDrift); alarms (latched bits, MonitorThresholds) on drift, instability, deadline misses,
+// lost links, service outages and safe hold.
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/drift.hpp"
+#include "control/control_law.hpp"
+#include "dds/messages.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/recorder.hpp"
+#include "trajectory/trajectory.hpp"
+
+namespace dcalnet::svc {
+
+/// Alarm bits of AdaptationStatusMsg::alarms (latched for the run).
+enum Alarm : std::uint32_t {
+  kAlarmDrift = 1u << 0,        ///< Θ̂ moved more than drift over one dwell
+  kAlarmInstability = 1u << 1,  ///< |e| beyond instability_e, or the state left the bound
+  kAlarmDeadline = 1u << 2,     ///< controller deadline misses ≥ deadline_misses
+  kAlarmLinkLoss = 1u << 3,     ///< a link lost more than link_loss_fraction
+  kAlarmOutage = 1u << 4,       ///< a service's heartbeat gap > heartbeat_gap_s, a restart, or Failed
+  kAlarmSafeHold = 1u << 5,     ///< the plant entered its safe hold
+};
+
+/// Alarm thresholds (defaults; see kAlarm*). When the experiment carries monitor thresholds
+/// they replace these.
+struct MonitorThresholds {
+  double drift = 0.5;                 ///< |ΔΘ̂| over one dwell [kg·m²]
+  double instability_e = 0.5;         ///< |e| [rad] (the cases track within ~0.05 rad)
+  std::uint64_t deadline_misses = 1;  ///< controller deadline misses (own check + DDS)
+  double link_loss_fraction = 0.01;   ///< lost / (delivered + lost) on any link …
+  std::uint64_t link_loss_min = 10;   ///< … once at least this many were lost
+  double heartbeat_gap_s = 1.0;       ///< = the heartbeat lease
+  int status_every = 100;             ///< rows between AdaptationStatus samples (0.1 s at 1 kHz)
+};
+
+struct AlignedRow {
+  std::uint64_t seq = 0;
+  double t = 0.0;
+  Vec q, qd;
+  ParamVec theta, theta_hat;
+  double payload = 0.0;
+  Vec tau;
+  std::string applied;          ///< "cmd" | "hold" | "safe_hold" ("" if carried)
+  std::uint64_t state_seq = 0;  ///< state the applied command answered
+  bool estimate_carried = false, truth_missing = false, applied_missing = false;
+};
+
+struct AlignerCounters {
+  std::uint64_t rows = 0;
+  std::uint64_t estimate_carried = 0;  ///< rows without their own estimate
+  std::uint64_t truth_missing = 0, applied_missing = 0;  ///< forced out without them
+  std::uint64_t late = 0;              ///< samples for rows already emitted (dropped)
+  std::uint64_t duplicates = 0;
+  std::uint64_t forced = 0;            ///< rows emitted because the window was full
+};
+
+class StepAligner {
+ public:
+  StepAligner(int n, int r, const ParamVec& theta_hat0, std::size_t window = 8192);
+
+  void add_truth(const dds::PlantTruthMsg& m);
+  void add_estimate(const dds::ParamEstimateMsg& m);
+  void add_applied(const dds::TorqueCommandMsg& m);
+
+  /// Pops the next ready row into `out`; `force` pops it even if incomplete (end of run).
+  bool next(AlignedRow& out, bool force = false);
+  std::uint64_t next_seq() const { return next_; }
+  /// Highest seq any sample referred to (+1), i.e. rows that could still be emitted.
+  std::uint64_t horizon() const { return horizon_; }
+  const AlignerCounters& counters() const { return counters_; }
+
+ private:
+  struct Slot {
+    std::uint64_t seq = 0;
+    bool truth = false, est = false, applied = false;
+    dds::PlantTruthMsg t;
+    ParamVec theta_hat;
+    Vec tau;
+    std::string law;
+    std::uint64_t state_seq = 0;
+  };
+  Slot* slot_for(std::uint64_t seq);  ///< nullptr if late
+  void make_room(std::uint64_t seq);
+
+  int n_, r_;
+  std::vector<Slot> ring_;
+  std::uint64_t next_ = 0, horizon_ = 0;
+  std::optional<std::uint64_t> max_est_seq_;
+  ParamVec last_theta_hat_;
+  dds::PlantTruthMsg last_truth_;
+  Vec last_tau_;
+  bool have_truth_ = false;
+  std::vector<AlignedRow> forced_;  ///< rows pushed out by make_room, emitted first
+  AlignerCounters counters_;
+};
+
+struct MonitorConfig {
+  scenario::Scenario scenario;
+  control::LawKind law = control::LawKind::DCAL;
+  std::filesystem::path out_dir;  ///< "" = nothing written
+  MonitorThresholds thresholds;
+  std::size_t window = 8192;
+};
+
+class MonitorCore {
+ public:
+  explicit MonitorCore(const MonitorConfig& cfg);
+  ~MonitorCore();
+
+  void on_truth(const dds::PlantTruthMsg& m) { aligner_.add_truth(m); }
+  void on_estimate(const dds::ParamEstimateMsg& m);
+  void on_applied(const dds::TorqueCommandMsg& m) { aligner_.add_applied(m); }
+  void on_link_stats(const dds::LinkStatsMsg& m);
+  /// `wall_s`: the monitor's clock (seconds since it started).
+  void on_heartbeat(const dds::HeartbeatMsg& m, double wall_s);
+  /// Heartbeat gaps of services that stopped beating (call about every 100 ms).
+  void check_heartbeats(double wall_s);
+
+  /// Feeds every ready row to the recorder; `force` flushes incomplete rows up to `until`.
+  /// Returns the rows processed. Calls `on_status` every status_every rows.
+  std::size_t process(bool force = false, std::uint64_t until = 0);
+  /// True when a status sample is due (then status() is fresh).
+  bool take_status_due();
+  const dds::AdaptationStatusMsg& status() const { return status_; }
+  std::uint32_t alarms() const { return alarms_; }
+
+  /// The plant's last counters (heartbeat detail JSON), if any.
+  const nlohmann::json* counters_of(const std::string& service) const;
+  /// steps_done the plant reported in its last counters, if it said.
+  std::optional<std::uint64_t> plant_steps_done() const;
+  std::uint64_t rows() const { return aligner_.counters().rows; }
+  std::uint64_t next_seq() const { return aligner_.next_seq(); }
+  bool stopped_recording() const { return stopped_; }
+
+  nlohmann::json network_json() const;
+  /// Writes summary.json (Recorder, with `extra` merged) and network.json; idempotent.
+  nlohmann::json finish(bool complete, const std::string& reason, const nlohmann::json& extra = {});
+
+ private:
+  void raise(std::uint32_t bit, const std::string& text);
+  void record(const AlignedRow& row);
+  void update_status(const AlignedRow& row);
+
+  MonitorConfig cfg_;
+  std::shared_ptr<const model::ArmModel> arm_;
+  std::unique_ptr<trajectory::Trajectory> traj_;
+  StepAligner aligner_;
+  sim::Recorder rec_;
+  analysis::DwellDrift dwell_;
+  analysis::Sample smp_;
+  trajectory::DesiredSample des_;
+  Regressor Wd_;
+  AlignedRow row_;
+  bool stopped_ = false;
+  std::string stop_reason_;
+  std::uint64_t since_status_ = 0;
+  bool status_due_ = false;
+  dds::AdaptationStatusMsg status_;
+  std::uint32_t alarms_ = 0;
+  std::vector<std::pair<double, std::string>> alarm_log_;  ///< (t, text) of each newly raised bit
+  std::uint64_t hold_rows_ = 0, safe_hold_rows_ = 0, cmd_rows_ = 0, safe_hold_episodes_ = 0;
+  bool in_safe_hold_ = false;
+  std::uint64_t estimates_ = 0;
+  std::map<std::string, dds::LinkStatsMsg> links_;
+  struct ServiceView {
+    std::int32_t pid = 0;
+    dds::ServiceState state = dds::ServiceState::Starting;
+    double first_s = 0.0, last_s = 0.0, max_gap_s = 0.0, gap_total_s = 0.0;
+    std::uint64_t beats = 0, gaps = 0, restarts = 0, failed = 0;
+    bool in_gap = false;
+    std::string detail;
+    nlohmann::json counters;  ///< last detail that parsed as a JSON object
+  };
+  std::map<std::string, ServiceView> services_;
+  nlohmann::json summary_;
+  bool finished_ = false;
+};
+
+}  // namespace dcalnet::svc

@@ -1,0 +1,30 @@
+#pragma once
+// The experiment's two emulated links, as the services that receive on them see them.
+//   state link   plant → controller (dcalnet/joint_state): impaired at the controller
+//   command link controller → plant (dcalnet/torque_command): impaired at the plant
+// links.file "" or a link named "none" is a pass-through (no impairment, statistics still kept).
+// Both ends build the same LinkEmulator (same config, name and seed), so in lockstep the plant
+// knows the state link's per-seq delay in steps that the controller does not apply.
+#include <cstdint>
+
+#include "experiment/experiment.hpp"
+#include "linkemu/link_config.hpp"
+#include "linkemu/link_emulator.hpp"
+
+namespace dcalnet::svc {
+
+enum class LinkRole { State, Command };
+const char* to_string(LinkRole r);  ///< "state" | "command": the LinkStatsMsg key
+
+/// The impairment of a link (pass-through if not configured); LinkConfigError names the file.
+linkemu::LinkConfig link_config(const experiment::Experiment& e, LinkRole role);
+
+/// Lockstep fate of one sample: lost, or delayed by whole steps (copy 0; duplicates are the
+/// receiver's repeats and do not move the schedule).
+struct LockstepFate {
+  bool lost = false;
+  std::uint64_t delay_steps = 0;
+};
+LockstepFate lockstep_fate(linkemu::LinkEmulator& emu, const linkemu::TimeBase& steps, std::uint64_t seq);
+
+}  // namespace dcalnet::svc
