@@ -6,6 +6,17 @@
 //   auto w = p->create_writer<dds::JointStateMsg>("dcalnet/joint_state", qos);
 //   auto r = p->create_reader<dds::JointStateMsg>("dcalnet/joint_state", qos);
 //   r->on_data([](const dds::JointStateMsg& s) { ... });   // or: while (r->take(s)) ...
+//
+// Contract both backends keep (tests/dds checks it on each):
+//  - Events raised before on_event() is called (e.g. "matched" during creation) are queued (up to
+//    64) and replayed to the first handler; on_data() first delivers the samples already received,
+//    then each new one. Handlers run on the backend's thread under the entity's lock: they must
+//    not call on_event()/on_data()/take() of the same entity, and should return quickly.
+//  - take()/on_data() deliver one instance's samples in arrival order (different instances may
+//    interleave differently); dispose/unregister notifications and malformed samples (a vector
+//    longer than its Eigen bound, an enum octet out of range) are skipped, the latter logged.
+//  - Incompatible-QoS events name the policy as in the DDS spec ("RELIABILITY", "DURABILITY", ...).
+//  - Destroy writers and readers before the participant that made them.
 #include <chrono>
 #include <functional>
 #include <memory>

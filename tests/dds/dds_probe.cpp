@@ -6,7 +6,10 @@
 //
 // pub writes samples 0..count-1 (probe_samples.hpp), touches --ready-file once all are written,
 // then waits for a reader, for its acknowledgements, and for it to leave (the subscriber exits
-// when done) so the data outlives the publisher's work. Volatile profiles wait for a reader first.
+// when done) or for --stop-file to appear, so the data outlives the publisher's work. (A Fast DDS
+// writer notices a Cyclone reader's exit only when Cyclone's 10 s participant lease expires: the
+// tests create the stop file once the subscriber has exited.) Volatile profiles wait for a reader
+// before writing.
 // sub takes (--mode poll) or listens (--mode listen) until it has count samples, checks that every
 // index arrived exactly once, bit-identical to what pub generated, in order per key (and globally
 // for --table-rows, one instance), and exits 0; 1 on a wrong sample, 2 on timeout, 3 on error.
@@ -16,6 +19,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -36,6 +40,7 @@ namespace {
 
 struct Options {
   std::string role, backend = "cyclone", type, topic, qos_file, profile = "roundtrip", ready_file;
+  std::string stop_file;
   std::string mode = "poll";
   int domain = 0;
   std::uint64_t count = 0;
@@ -79,19 +84,26 @@ int publish(dds::Participant& p, const Options& o, const dds::QosProfile& qos) {
     std::printf("pub: no reader matched within %d ms\n", o.timeout_ms);
     return 2;
   }
-  if (!w->wait_for_acknowledgments(timeout)) {
-    std::printf("pub: not acknowledged within %d ms\n", o.timeout_ms);
-    return 2;
-  }
+  // Acknowledged, or the harness saw the subscriber finish (a reader that exits right after its
+  // last sample may leave a Fast DDS writer waiting for an ACKNACK until the reader's lease ends).
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (w->matched_readers() > 0) {
+  auto stopped = [&] { return !o.stop_file.empty() && std::filesystem::exists(o.stop_file); };
+  bool acked = false;
+  while (!(acked = w->wait_for_acknowledgments(50ms)) && !stopped()) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      std::printf("pub: not acknowledged within %d ms\n", o.timeout_ms);
+      return 2;
+    }
+  }
+  std::printf("pub: %s\n", acked ? "acknowledged" : "stop file seen before the last acknowledgement");
+  while (w->matched_readers() > 0 && !stopped()) {
     if (std::chrono::steady_clock::now() > deadline) {
       std::printf("pub: reader still there after %d ms\n", o.timeout_ms);
       return 2;
     }
     std::this_thread::sleep_for(5ms);
   }
-  std::printf("pub: acknowledged, reader left\n");
+  std::printf("pub: reader left or stop file seen\n");
   return 0;
 }
 
@@ -208,6 +220,7 @@ int main(int argc, char** argv) {
   app.add_option("--n", o.shape.n, "table_chunk: joints");
   app.add_option("--r", o.shape.r, "table_chunk: parameters");
   app.add_option("--ready-file", o.ready_file, "pub: file written once every sample is written");
+  app.add_option("--stop-file", o.stop_file, "pub: exit (once acknowledged) when this file exists");
   app.add_option("--timeout-ms", o.timeout_ms, "give up after this long");
   app.add_option("--mode", o.mode, "sub: poll | listen")->check(CLI::IsMember({"poll", "listen"}));
   CLI11_PARSE(app, argc, argv);

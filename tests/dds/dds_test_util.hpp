@@ -9,9 +9,15 @@
 
 #include <chrono>
 #include <filesystem>
+#include <ostream>
 #include <string>
 
 #include "dds/participant.hpp"
+
+namespace dcalnet::dds {
+// Readable test parameters in gtest/ctest output (found by ADL).
+inline void PrintTo(Backend b, std::ostream* os) { *os << to_string(b); }
+}  // namespace dcalnet::dds
 
 namespace dcalnet::test {
 

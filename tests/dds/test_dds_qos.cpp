@@ -117,6 +117,9 @@ struct Pair {
   B writer, reader;
   int domain;
 };
+void PrintTo(const Pair& c, std::ostream* os) {
+  *os << dds::to_string(c.writer) << "->" << dds::to_string(c.reader) << " domain " << c.domain;
+}
 class IncompatibleQos : public ::testing::TestWithParam<Pair> {};
 
 TEST_P(IncompatibleQos, BestEffortWriterAndReliableReaderAreReportedOnBothSides) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ struct Case {
   int domain;
   int count;
 };
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << dds::to_string(c.pub) << "->" << dds::to_string(c.sub) << " " << c.type << " domain " << c.domain;
+}
 
 std::vector<Case> all_cases() {
   // 50 samples of each type cover every vector length and special value of probe_samples.cpp
@@ -59,7 +64,8 @@ TEST_P(RoundTrip, EverySampleArrivesBitIdentical) {
                                     "--type", c.type, "--domain", std::to_string(c.domain),
                                     "--topic", dcalnet::test::unique_topic(tag), "--qos",
                                     dcalnet::test::kTestQos.string(), "--profile", "roundtrip",
-                                    "--count", std::to_string(c.count), "--timeout-ms", "30000"};
+                                    "--count", std::to_string(c.count), "--timeout-ms", "30000",
+                                    "--stop-file", (dir / "stop").string()};
   };
   // Publisher first: transient-local keep-all, so the subscriber gets everything whenever it
   // matches; the publisher stays until the subscriber has acknowledged and left.
@@ -67,6 +73,7 @@ TEST_P(RoundTrip, EverySampleArrivesBitIdentical) {
   ChildProcess sub(args("sub", c.sub), dir / "sub.log");
   // 40 s > the probes' own 30 s timeout, so they report before being killed.
   const auto sub_rc = sub.wait_for(40s);
+  std::ofstream(dir / "stop") << "subscriber done\n";  // the publisher may go
   const auto pub_rc = pub.wait_for(40s);
   EXPECT_EQ(sub_rc, 0) << "subscriber log:\n" << sub.log() << "\npublisher log:\n" << pub.log();
   EXPECT_EQ(pub_rc, 0) << "publisher log:\n" << pub.log();

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -22,6 +23,10 @@ struct Case {
   dds::Backend pub, sub;
   int domain;
 };
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << dds::to_string(c.pub) << "->" << dds::to_string(c.sub) << " domain " << c.domain;
+}
 
 std::string name(const ::testing::TestParamInfo<Case>& info) {
   return std::string(dds::to_string(info.param.pub)) + "_to_" + std::string(dds::to_string(info.param.sub));
@@ -43,7 +48,8 @@ TEST_P(LateJoinerTable, ArrivesCompleteAndInOrder) {
                                dcalnet::test::kSystemQos.string(), "--profile", "table",
                                "--table-rows", "60000", "--rows-per-chunk", "500", "--n", "2",
                                "--r", "3", "--timeout-ms", "60000"};
-    if (std::string(role) == "pub") a.insert(a.end(), {"--ready-file", ready.string()});
+    if (std::string(role) == "pub")
+      a.insert(a.end(), {"--ready-file", ready.string(), "--stop-file", (dir / "stop").string()});
     else a.insert(a.end(), {"--mode", "listen"});
     return a;
   };
@@ -57,6 +63,7 @@ TEST_P(LateJoinerTable, ArrivesCompleteAndInOrder) {
   }
   ChildProcess sub(args("sub", c.sub), dir / "sub.log");
   const auto sub_rc = sub.wait_for(70s);  // > the probe's own 60 s timeout
+  std::ofstream(dir / "stop") << "subscriber done\n";  // the publisher may go
   const auto pub_rc = pub.wait_for(70s);
   EXPECT_EQ(sub_rc, 0) << "subscriber log:\n" << sub.log() << "\npublisher log:\n" << pub.log();
   EXPECT_EQ(pub_rc, 0) << "publisher log:\n" << pub.log();

@@ -7,8 +7,9 @@
 //   from that URI, and a warning is logged once per process.
 // Writer<T>/Reader<T>: one Cyclone topic + writer/reader per object, QoS mapped as in qos.hpp's
 //   table (entity name = profile name, read back by effective_qos()). Conversion to the idlc
-//   types aliases the domain struct's memory on write (no allocation on the 1 kHz path) and
-//   deserializes into one sample kept per reader (sequence/string buffers reused) on take.
+//   types aliases the domain struct's memory on write and deserializes into one sample kept per
+//   reader (sequence/string buffers reused) on take, so the adapter adds no allocation on the
+//   1 kHz path (Cyclone's own serializer still allocates its serdata per sample).
 //   Every status event is forwarded as dds::Event from Cyclone's listener thread; events that
 //   arrive before on_event() is called are queued (up to kMaxPendingEvents) and replayed to the
 //   first handler, so "matched" or "incompatible QoS" raised during creation is not lost.
