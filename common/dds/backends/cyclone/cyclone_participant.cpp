@@ -739,6 +739,11 @@ std::string cyclone_config(const TransportConfig& t) {
   }
   x += "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>" +
        std::to_string(t.max_participants_per_host) + "</MaxAutoParticipantIndex></Discovery>";
+  // Let one NACK round retransmit a whole DCAL table (60 000 rows ≈ 6 MB) to a late joiner: with
+  // the default 512 kB / 200 messages, a Fast DDS reader joining late took ~4 s for it instead of
+  // ~1.3 s (Cyclone readers ask differently and are unaffected).
+  x += "<Internal><MaxQueuedRexmitBytes>8MB</MaxQueuedRexmitBytes>"
+       "<MaxQueuedRexmitMessages>5000</MaxQueuedRexmitMessages></Internal>";
   x += "</Domain></CycloneDDS>";
   return x;
 }
