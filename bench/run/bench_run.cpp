@@ -43,7 +43,7 @@ void BM_Case2Run(benchmark::State& state, dcalnet::control::LawKind law, bool wr
 
 void BM_ControlStep(benchmark::State& state, dcalnet::control::LawKind law) {
   double ns = 0.0;
-  for (auto _ : state) ns = dcalnet::sim::time_control_step_ns(case2(), law, 20000, 3);
+  for (auto _ : state) ns = dcalnet::sim::time_control_step_ns(case2(), law);
   state.counters["ns_per_step"] = ns;
 }
 

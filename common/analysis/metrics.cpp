@@ -31,7 +31,8 @@ RunMetrics::RunMetrics(int n, int r, double last_window, double sample_period,
                                 std::to_string(r) + " out of range");
   if (!(last_window >= 0.0) || !(sample_period > 0.0))
     throw std::invalid_argument("RunMetrics: last_window must be >= 0 and sample_period > 0");
-  for (Vec* v : {&sum_e2_, &sum_ev2_, &max_e_, &max_ev_, &e_last_, &ev_last_}) v->setZero(n);
+  for (Vec* v : {&sum_e2_, &sum_ev2_, &sum_tau2_, &max_e_, &max_ev_, &max_tau_, &e_last_, &ev_last_})
+    v->setZero(n);
   for (ParamVec* p : {&theta_last_, &theta_true_last_, &theta_max_each_}) p->setZero(r);
   ring_.resize(static_cast<std::size_t>(std::ceil(last_window / sample_period)) + 2);
 }
@@ -54,6 +55,10 @@ void RunMetrics::add(const Sample& s) {
     max_ev_(i) = std::max(max_ev_(i), std::abs(ev));
     en.e[i] = e;
     en.ev[i] = ev;
+    const double tau = s.tau.size() > i ? s.tau(i) : 0.0;
+    sum_tau2_(i) += tau * tau;
+    max_tau_(i) = std::max(max_tau_(i), std::abs(tau));
+    en.tau[i] = tau;
   }
   head_ = (head_ + 1) % ring_.size();
   filled_ = std::min(filled_ + 1, ring_.size());
@@ -84,6 +89,8 @@ MetricsReport RunMetrics::report() const {
   m.rms_ev = (sum_ev2_ / c).cwiseSqrt();
   m.max_abs_e = max_e_;
   m.max_abs_ev = max_ev_;
+  m.rms_tau = (sum_tau2_ / c).cwiseSqrt();
+  m.max_abs_tau = max_tau_;
   m.e_final = e_last_;
   m.ev_final = ev_last_;
   m.theta_final = theta_last_;
@@ -98,7 +105,8 @@ MetricsReport RunMetrics::report() const {
   // Last window: the samples of [t_end − window, t_end) with t_end = t_last + one period, i.e.
   // for a 20 s run at 1 kHz the 4000 samples t = 16.000 … 19.999 (half a period of slack).
   m.last_window = window_;
-  Vec se = Vec::Zero(n_), sev = Vec::Zero(n_), me = Vec::Zero(n_), mev = Vec::Zero(n_);
+  Vec se = Vec::Zero(n_), sev = Vec::Zero(n_), stau = Vec::Zero(n_), me = Vec::Zero(n_),
+      mev = Vec::Zero(n_);
   const double t0 = t_last_ + period_ - window_ - 0.5 * period_;
   long used = 0;
   double t_min = t_last_;
@@ -110,6 +118,7 @@ MetricsReport RunMetrics::report() const {
     for (int i = 0; i < n_; ++i) {
       se(i) += en.e[i] * en.e[i];
       sev(i) += en.ev[i] * en.ev[i];
+      stau(i) += en.tau[i] * en.tau[i];
       me(i) = std::max(me(i), std::abs(en.e[i]));
       mev(i) = std::max(mev(i), std::abs(en.ev[i]));
     }
@@ -117,6 +126,7 @@ MetricsReport RunMetrics::report() const {
   const double u = used > 0 ? static_cast<double>(used) : 1.0;
   m.rms_e_last = (se / u).cwiseSqrt();
   m.rms_ev_last = (sev / u).cwiseSqrt();
+  m.rms_tau_last = (stau / u).cwiseSqrt();
   m.max_abs_e_last = me;
   m.max_abs_ev_last = mev;
   m.last_span = used > 0 ? t_last_ - t_min + period_ : 0.0;

@@ -2,7 +2,8 @@
 // Per-run metrics of SCENARIOS.md ("What every run reports"), accumulated one sample at a time so
 // that a live monitor can use them as well as the in-process runner:
 //   RMS and max |·| of e and e_v per joint, over the whole run and over the last `window` seconds,
-//   final Θ̂, Θ and |Θ̃| = |Θ̂ − Θ|, max |Θ̂| over the run, and whether the state stayed bounded.
+//   final Θ̂, Θ and |Θ̃| = |Θ̂ − Θ|, max |Θ̂| over the run, and whether the state stayed bounded;
+//   also RMS and max of the commanded torque (a drifting Θ̂ shows up there first).
 // add() allocates nothing; the last-window statistics come from a fixed ring buffer sized for the
 // expected sample period (samples arriving faster shorten the covered window: see last_span).
 #include <cstdint>
@@ -30,6 +31,7 @@ struct MetricsReport {
   double last_window = 4.0;                                  ///< requested [s]
   double last_span = 0.0;                                    ///< covered by the samples used [s]
   Vec rms_e_last, max_abs_e_last, rms_ev_last, max_abs_ev_last;  ///< last window, per joint
+  Vec rms_tau, rms_tau_last, max_abs_tau;                    ///< commanded torque [N·m]
   Vec e_final, ev_final;
   ParamVec theta_final, theta_true_final;
   double theta_err_final = 0.0;   ///< |Θ̂ − Θ| at the last sample
@@ -56,14 +58,14 @@ class RunMetrics {
  private:
   struct Entry {
     double t;
-    double e[kMaxJoints], ev[kMaxJoints];
+    double e[kMaxJoints], ev[kMaxJoints], tau[kMaxJoints];
   };
   int n_, r_;
   double window_, period_;
   DivergenceBound bound_;
   long count_ = 0;
   double t_first_ = 0.0, t_last_ = 0.0;
-  Vec sum_e2_, sum_ev2_, max_e_, max_ev_, e_last_, ev_last_;
+  Vec sum_e2_, sum_ev2_, sum_tau2_, max_e_, max_ev_, max_tau_, e_last_, ev_last_;
   ParamVec theta_last_, theta_true_last_, theta_max_each_;
   double theta_max_norm_ = 0.0;
   bool bounded_ = true;

@@ -10,7 +10,7 @@ struct Sample {
   double t = 0.0;       ///< plant time of the measurement [s]
   Vec q, qd;            ///< true (undisturbed) positions and velocities
   Vec xd, vd, ad;       ///< desired x_d, ẋ_d, ẍ_d
-  ParamVec theta_hat;   ///< Θ̂ the controller used at t (fixed laws: their fixed Θ)
+  ParamVec theta_hat;   ///< Θ̂ after the control step at t, as the controller publishes it (fixed laws: Θ)
   ParamVec theta;       ///< true Θ(t)
   Vec tau;              ///< commanded torque [N·m]
   Vec e, ev;            ///< true errors: e = q − x_d, e_v = ė + λ_p e (18)

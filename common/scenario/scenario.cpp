@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <charconv>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
@@ -25,7 +26,8 @@ std::string compose(const std::string& file, const std::string& key, const std::
 
 std::string fmt_double(double v) {
   char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip form
+  // Shortest round-trip form in %g style: 0.0003, not 3e-04.
+  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
   return std::string(buf, r.ptr);
 }
 
@@ -168,6 +170,33 @@ const char* kind_name(trajectory::TrajectorySpec::Kind k) {
   return "?";
 }
 
+/// The node at a dotted key such as "controller.K[1]" (undefined when absent).
+YAML::Node lookup(const YAML::Node& root, const std::string& key) {
+  YAML::Node cur = root;
+  std::size_t pos = 0;
+  while (pos <= key.size()) {
+    const std::size_t dot = key.find('.', pos);
+    std::string part = key.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
+    long index = -1;
+    if (const auto br = part.find('['); br != std::string::npos) {
+      index = std::strtol(part.c_str() + br + 1, nullptr, 10);
+      part.resize(br);
+    }
+    if (!cur.IsMap() || !cur[part]) return YAML::Node(YAML::NodeType::Undefined);
+    YAML::Node next = cur[part];
+    if (index >= 0) {
+      if (!next.IsSequence() || static_cast<std::size_t>(index) >= next.size())
+        return YAML::Node(YAML::NodeType::Undefined);
+      YAML::Node elem = next[static_cast<std::size_t>(index)];
+      next.reset(elem);  // rebind; `next = elem` would overwrite the document's node
+    }
+    cur.reset(next);
+    if (dot == std::string::npos) break;
+    pos = dot + 1;
+  }
+  return cur;
+}
+
 void parse_sinusoid(const Reader& rd, const YAML::Node& n, const std::string& path,
                     plant::Sinusoid& s) {
   rd.check_map(n, path, {"amplitude", "frequency_hz", "phase"});
@@ -183,7 +212,8 @@ ScenarioError::ScenarioError(std::string file, std::string key, std::string valu
     : std::runtime_error(compose(file, key, value, what)),
       file_(std::move(file)),
       key_(std::move(key)),
-      value_(std::move(value)) {}
+      value_(std::move(value)),
+      reason_(what) {}
 
 std::string to_string(FixedTheta f) {
   switch (f) {
@@ -459,7 +489,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file_la
 
   if (auto n = root["seed"]) s.seed = rd.unsigned_int(n, "seed");
 
-  validate(s);
+  try {
+    validate(s);
+  } catch (const ScenarioError& e) {
+    // A cross-field rule: quote the value as the file wrote it, with its line, when it is there.
+    const YAML::Node n = lookup(root, e.key());
+    if (n.IsDefined() && !n.IsNull()) rd.fail(e.key(), n, e.reason());
+    throw;
+  }
   return s;
 }
 

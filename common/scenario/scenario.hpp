@@ -37,9 +37,10 @@ class ScenarioError : public std::runtime_error {
   const std::string& file() const { return file_; }
   const std::string& key() const { return key_; }    ///< dotted path, e.g. "controller.gains.sigma_v"
   const std::string& value() const { return value_; }
+  const std::string& reason() const { return reason_; }  ///< what is wrong, without the prefix
 
  private:
-  std::string file_, key_, value_;
+  std::string file_, key_, value_, reason_;
 };
 
 /// Which Θ the fixed laws (ECCL, DCCL) use.

@@ -219,6 +219,9 @@ nlohmann::json Recorder::finish(const nlohmann::json& extra, bool complete) {
   j["rms_ev_last4s"] = vec_json(m.rms_ev_last);
   j["max_abs_ev"] = vec_json(m.max_abs_ev);
   j["max_abs_ev_last4s"] = vec_json(m.max_abs_ev_last);
+  j["rms_tau"] = vec_json(m.rms_tau);
+  j["rms_tau_last4s"] = vec_json(m.rms_tau_last);
+  j["max_abs_tau"] = vec_json(m.max_abs_tau);
   j["last_window_s"] = m.last_window;
   j["e_final"] = vec_json(m.e_final);
   j["ev_final"] = vec_json(m.ev_final);

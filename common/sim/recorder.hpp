@@ -49,7 +49,7 @@ struct RecorderConfig {
   scenario::Scenario scenario;
   std::shared_ptr<const model::ArmModel> arm;
   double last_window = 4.0;    ///< [s] "last 4 s" metrics
-  double pe_window = 1.0;      ///< δ of (A.3) [s]
+  double pe_window = 4.0;      ///< δ of (A.3) [s]: one period of the cases' move/dwell cycle
   double drift_window = 10.0;  ///< trailing window of the final Θ̂ drift rate [s]
   double trace_period = 0.01;  ///< TracePoint every … [s] (rounded to whole records)
   analysis::DivergenceBound bound;

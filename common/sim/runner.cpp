@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <exception>
 
 #include "analysis/sample.hpp"
@@ -15,6 +16,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+double thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
 }
 }  // namespace
 
@@ -77,7 +83,6 @@ RunResult run(const scenario::Scenario& s, control::LawKind law, const RunOption
       }
       const TableRow& row = table.rows[static_cast<std::size_t>(k)];
       const Measurement m = plant.measure();
-      smp.theta_hat = ctl->theta_hat();  // the Θ̂ this step's τ uses (Euler: updated after)
       ctl->step(m, row, dt, tau);
 
       smp.t = m.t;
@@ -86,6 +91,7 @@ RunResult run(const scenario::Scenario& s, control::LawKind law, const RunOption
       smp.xd = row.xd;
       smp.vd = row.vd;
       smp.ad = row.ad;
+      smp.theta_hat = ctl->theta_hat();  // after the step: the estimate as the controller publishes it
       smp.theta = plant.theta_true();
       smp.tau = tau;
       smp.set_errors(s.gains.lambda_p);
@@ -155,10 +161,11 @@ double time_control_step_ns(const scenario::Scenario& s, control::LawKind law, i
     auto ctl = control::make_law(law, arm, s.gains);
     ctl->reset(ms.front(), table.rows.at(0), initial_theta(s, law, *arm));
     Vec tau = Vec::Zero(n);
-    const auto t0 = Clock::now();
+    // Thread CPU time: a shared machine preempts us, and preemption is not the law's cost.
+    const double t0 = thread_cpu_ns();
     for (int k = 0; k < steps; ++k)
       ctl->step(ms[static_cast<std::size_t>(k)], table.rows[static_cast<std::size_t>(k)], dt, tau);
-    const double ns = std::chrono::duration<double, std::nano>(Clock::now() - t0).count() / steps;
+    const double ns = (thread_cpu_ns() - t0) / steps;
     sink = sink + tau(0);
     best = std::min(best, ns);
   }

@@ -63,11 +63,11 @@ ParamVec initial_theta(const scenario::Scenario& s, control::LawKind law,
 
 RunResult run(const scenario::Scenario& s, control::LawKind law, const RunOptions& opt = {});
 
-/// Mean time of one law.step() [ns] over the first `steps` measurements of a recorded run of
-/// `s`, repeated `reps` times (the fastest repetition is kept: the least disturbed by other load).
-/// The measurements are recorded first, so only the controller's arithmetic is timed — the
-/// efficiency claim of DCAL vs ECAL.
-double time_control_step_ns(const scenario::Scenario& s, control::LawKind law, int steps = 20000,
-                            int reps = 5);
+/// Mean thread-CPU time of one law.step() [ns] over the first `steps` measurements of a recorded
+/// run of `s`, repeated `reps` times; the fastest repetition is kept (short repetitions, many of
+/// them: the least disturbed by other load on a shared machine). The measurements are recorded
+/// first, so only the controller's arithmetic is timed — the efficiency claim of DCAL vs ECAL.
+double time_control_step_ns(const scenario::Scenario& s, control::LawKind law, int steps = 2000,
+                            int reps = 200);
 
 }  // namespace dcalnet::sim

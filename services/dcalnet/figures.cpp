@@ -106,21 +106,22 @@ FigureSet draw_run_figures(const std::filesystem::path& run_dir,
     std::filesystem::path* slot;
   };
   std::vector<Fig> figs = {
+      // Actual first, desired on top (dashed): the paper's "--- desired; — actual".
       {"pos2",
        "set title '" + title + ": position of axis 2'\nset ylabel 'x_{p2} [rad]'\nplot " + q(csv) +
-           ev + "using 1:7 with lines dt 2 lw 2 lc rgb '#555555' title 'desired x_{d2}', '' " + ev +
-           "using 1:3 with lines lw 1.5 lc rgb '#1f77b4' title 'actual x_{p2}'\n",
+           ev + "using 1:3 with lines lw 1.5 lc rgb '#1f77b4' title 'actual x_{p2}', '' " + ev +
+           "using 1:7 with lines dt 2 lw 2.5 lc rgb '#000000' title 'desired x_{d2}'\n",
        &fs.position},
       {"vel2",
        "set title '" + title + ": velocity of axis 2'\nset ylabel 'x_{v2} [rad/s]'\nplot " + q(csv) +
-           ev + "using 1:9 with lines dt 2 lw 2 lc rgb '#555555' title 'desired v_{d2}', '' " + ev +
-           "using 1:5 with lines lw 1.5 lc rgb '#d62728' title 'actual x_{v2}'\n",
+           ev + "using 1:5 with lines lw 1.2 lc rgb '#d62728' title 'actual x_{v2}', '' " + ev +
+           "using 1:9 with lines dt 2 lw 2.5 lc rgb '#000000' title 'desired v_{d2}'\n",
        &fs.velocity},
       {"theta",
        "set title '" + title + ": parameter estimates'\nset ylabel '{/Symbol Q} [kg m^2]'\nplot " +
-           q(csv) + ev + "using 1:10 with lines lw 1.8 lc rgb '#1f77b4' title '{/Symbol Q}^_1', '' " +
-           ev + "using 1:11 with lines lw 1.8 lc rgb '#d62728' title '{/Symbol Q}^_2', '' " + ev +
-           "using 1:12 with lines lw 1.8 lc rgb '#2ca02c' title '{/Symbol Q}^_3', '' " + ev +
+           q(csv) + ev + "using 1:10 with lines lw 1.8 lc rgb '#1f77b4' title 'estimate {/Symbol Q}_1', '' " +
+           ev + "using 1:11 with lines lw 1.8 lc rgb '#d62728' title 'estimate {/Symbol Q}_2', '' " + ev +
+           "using 1:12 with lines lw 1.8 lc rgb '#2ca02c' title 'estimate {/Symbol Q}_3', '' " + ev +
            "using 1:13 with lines dt 2 lw 1.5 lc rgb '#1f77b4' title '{/Symbol Q}_1 true', '' " + ev +
            "using 1:14 with lines dt 2 lw 1.5 lc rgb '#d62728' title '{/Symbol Q}_2 true', '' " + ev +
            "using 1:15 with lines dt 2 lw 1.5 lc rgb '#2ca02c' title '{/Symbol Q}_3 true'\n",
@@ -145,9 +146,14 @@ bool draw_curves(const std::filesystem::path& png, const std::string& title,
   s << extra << "\nset output " << q(png) << "\nplot ";
   for (std::size_t i = 0; i < curves.size(); ++i) {
     const auto& c = curves[i];
-    const long every = std::max(1L, count_rows(c.file) / 6000);
-    s << (i ? ", " : "") << q(c.file) << " every " << every << "::1 using 1:" << c.column
-      << " with " << c.style << " title '" << c.title << "'";
+    s << (i ? ", " : "");
+    if (c.file.empty()) {
+      s << c.expr;
+    } else {
+      const long every = std::max(1L, count_rows(c.file) / 6000);
+      s << q(c.file) << " every " << every << "::1 using " << c.cols;
+    }
+    s << " with " << c.style << " title '" << c.title << "'";
   }
   s << "\nunset output\n";
   auto script_path = png;

@@ -23,10 +23,12 @@ FigureSet draw_run_figures(const std::filesystem::path& run_dir,
                            const std::filesystem::path& out_dir, const std::string& prefix,
                            const std::string& title);
 
-/// One curve of a comparison plot: `column` of <run_dir>/<file> against column 1.
+/// One curve of a comparison plot: gnuplot's `using cols` of `file` (a CSV with a header), or,
+/// when `file` is empty, the gnuplot expression `expr` of x (e.g. "2.8*exp(-5*x)").
 struct Curve {
   std::filesystem::path file;
-  int column = 2;
+  std::string cols = "1:2";
+  std::string expr;
   std::string title;
   std::string style = "lines lw 1.5";
 };

@@ -47,6 +47,12 @@ std::vector<sim::RunResult> run_many(const std::vector<StudyRun>& runs, int jobs
     live.push_back(std::make_unique<Live>());
     live[i]->planned = runs[i].scenario.steps();
   }
+  // Longest runs first: two jobs then finish together instead of one long run trailing alone.
+  std::vector<std::size_t> order(count);
+  for (std::size_t i = 0; i < count; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return runs[a].scenario.steps() > runs[b].scenario.steps();
+  });
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::condition_variable cv;
@@ -54,7 +60,8 @@ std::vector<sim::RunResult> run_many(const std::vector<StudyRun>& runs, int jobs
   std::vector<std::string> errors(count);
 
   auto worker = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < count;) {
+    for (std::size_t n; (n = next.fetch_add(1)) < count;) {
+      const std::size_t i = order[n];
       Live& lv = *live[i];
       lv.state = 1;
       spdlog::info("start  {} -> {}", runs[i].label,
@@ -89,7 +96,7 @@ std::vector<sim::RunResult> run_many(const std::vector<StudyRun>& runs, int jobs
   {
     std::unique_lock lk(mu);
     while (active_workers > 0) {
-      cv.wait_for(lk, std::chrono::seconds(1));
+      cv.wait_for(lk, std::chrono::seconds(1));  // a finished run wakes us early
       if (active_workers == 0) break;
       long done = 0;
       int finished = 0;
@@ -99,7 +106,8 @@ std::vector<sim::RunResult> run_many(const std::vector<StudyRun>& runs, int jobs
         done += d;
         if (live[i]->state == 2) ++finished;
         if (live[i]->state == 1)
-          running += " | " + runs[i].label + " " + std::to_string(100 * d / p) + "%";
+          running += " | " + runs[i].label + " " +
+                     (d == 0 ? std::string("building table") : std::to_string(100 * d / p) + "%");
       }
       spdlog::info("progress {:3d}% ({}/{} runs done){}", total ? 100 * done / total : 100,
                    finished, count, running);

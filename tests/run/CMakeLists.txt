@@ -1,0 +1,18 @@
+# Scenarios, analysis, the in-process runner and the section-4 claims (label `unit`: no DDS; also
+# run under ASan+UBSan).
+add_executable(test_run
+  test_scenario.cpp
+  test_analysis.cpp
+  test_recorder.cpp
+  test_claims.cpp
+  ${PROJECT_SOURCE_DIR}/tests/core/malloc_counter.cpp)
+target_link_libraries(test_run PRIVATE dcalnet::scenario dcalnet::analysis dcalnet::sim
+  nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_include_directories(test_run PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+target_compile_definitions(test_run PRIVATE
+  DCALNET_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios")
+# malloc_counter.cpp (tests/core) counts malloc from statically linked code: Eigen temporaries.
+target_link_options(test_run PRIVATE -Wl,--wrap=malloc)
+dcalnet_set_warnings(test_run)
+include(GoogleTest)
+gtest_discover_tests(test_run PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
