@@ -7,7 +7,7 @@
 //  - on_data() delivers samples that arrived before it was installed, on_event() replays events
 //    raised before it was installed.
 // Domain ids: readback 150/151, incompatible 152..155, deadline 156/157, liveliness 158/159,
-// listener 160/161.
+// listener 160/161, bad transport 163.
 #include <gtest/gtest.h>
 
 #include <condition_variable>
@@ -235,6 +235,19 @@ TEST_P(StatusEvents, LateHandlersMissNothing) {
   lock.unlock();
   dds::JointStateMsg got;
   EXPECT_FALSE(r->take(got)) << "the listener took every sample";
+}
+
+// A TransportConfig that would inject XML into Cyclone's configuration, or a domain id outside
+// the port mapping, is refused before any DDS entity exists.
+TEST(CycloneTransport, BadSettingsAreRefused) {
+  dds::TransportConfig t;
+  t.interfaces = {"lo\"/><Peer address=\"10.0.0.1"};
+  EXPECT_THROW(dds::Participant::create(B::Cyclone, 163, t), std::invalid_argument);
+  t = {};
+  t.peers = {};
+  EXPECT_THROW(dds::Participant::create(B::Cyclone, 163, t), std::invalid_argument);
+  EXPECT_THROW(dds::Participant::create(B::Cyclone, 233, {}), std::invalid_argument);
+  EXPECT_NO_THROW(dds::Participant::create(B::Cyclone, 163, {}));
 }
 
 INSTANTIATE_TEST_SUITE_P(Dds, StatusEvents, ::testing::Values(B::Cyclone, B::FastDds), bname);

@@ -1,6 +1,6 @@
 // Every IDL type round-trips between two separate processes with bit-identical values, in every
 // direction: Cyclone→Cyclone, Fast→Fast, Cyclone→Fast, Fast→Cyclone (dds_probe pub and sub).
-// Domain ids 100..135: one per (direction, type).
+// Domain ids 100..135: one per (direction, type); 162 for the user-configuration test.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -81,5 +81,41 @@ TEST_P(RoundTrip, EverySampleArrivesBitIdentical) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Dds, RoundTrip, ::testing::ValuesIn(all_cases()), name);
+
+}  // namespace
+
+namespace {
+
+// A user's CYCLONEDDS_URI replaces dcalnet's transport (honour_user_config, the default), with a
+// warning. The user file here is itself loopback-only, so netguard still sees nothing leave.
+// Domain id 162.
+TEST(UserConfig, CycloneDdsUriIsHonouredWithAWarning) {
+  const auto dir = dcalnet::test::log_dir("user_config");
+  const auto xml = dir / "cyclone.xml";
+  std::ofstream(xml) << R"(<CycloneDDS xmlns="https://cdds.io/config"><Domain Id="any">)"
+                     << R"(<General><Interfaces><NetworkInterface name="lo"/></Interfaces>)"
+                     << R"(<AllowMulticast>false</AllowMulticast></General>)"
+                     << R"(<Discovery><Peers><Peer address="127.0.0.1"/></Peers>)"
+                     << R"(<ParticipantIndex>auto</ParticipantIndex></Discovery>)"
+                     << "</Domain></CycloneDDS>\n";
+  ::setenv("CYCLONEDDS_URI", ("file://" + xml.string()).c_str(), 1);  // inherited by the children
+  auto args = [&](const char* role) {
+    return std::vector<std::string>{dcalnet::test::kProbe, role, "--backend", "cyclone", "--type", "heartbeat",
+                                    "--domain", "162", "--topic", dcalnet::test::unique_topic("user_config"),
+                                    "--qos", dcalnet::test::kTestQos.string(), "--count", "5",
+                                    "--timeout-ms", "30000", "--stop-file", (dir / "stop").string()};
+  };
+  ChildProcess pub(args("pub"), dir / "pub.log");
+  ChildProcess sub(args("sub"), dir / "sub.log");
+  ::unsetenv("CYCLONEDDS_URI");
+  const auto sub_rc = sub.wait_for(40s);
+  std::ofstream(dir / "stop") << "subscriber done\n";
+  const auto pub_rc = pub.wait_for(40s);
+  EXPECT_EQ(sub_rc, 0) << sub.log();
+  EXPECT_EQ(pub_rc, 0) << pub.log();
+  for (auto* p : {&pub, &sub})
+    EXPECT_NE(p->log().find("CYCLONEDDS_URI is set"), std::string::npos) << p->log();
+  if (!HasFailure()) std::filesystem::remove_all(dir);
+}
 
 }  // namespace
