@@ -65,7 +65,11 @@ std::uint64_t index_of(const T& s, const probe::TableShape& shape) {
 template <class T>
 int publish(dds::Participant& p, const Options& o, const dds::QosProfile& qos) {
   auto w = p.create_writer<T>(o.topic, qos);
-  w->on_event([](const dds::Event& e) { print_event("pub", e); });
+  std::atomic<bool> ever_matched{false};  // a fast reader may come and go before we look
+  w->on_event([&](const dds::Event& e) {
+    if (e.kind == dds::Event::Kind::PublicationMatched && e.count > 0) ever_matched = true;
+    print_event("pub", e);
+  });
   const auto timeout = std::chrono::milliseconds(o.timeout_ms);
   if (qos.durability == dds::QosProfile::Durability::Volatile && !w->wait_for_readers(1, timeout)) {
     std::printf("pub: no reader matched within %d ms\n", o.timeout_ms);
@@ -80,14 +84,17 @@ int publish(dds::Participant& p, const Options& o, const dds::QosProfile& qos) {
   std::printf("pub: wrote %llu samples\n", static_cast<unsigned long long>(o.count));
   std::fflush(stdout);
   if (!o.ready_file.empty()) std::ofstream(o.ready_file) << "written\n";
-  if (!w->wait_for_readers(1, timeout)) {
-    std::printf("pub: no reader matched within %d ms\n", o.timeout_ms);
-    return 2;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  auto stopped = [&] { return !o.stop_file.empty() && std::filesystem::exists(o.stop_file); };
+  while (!ever_matched && w->matched_readers() < 1 && !stopped()) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      std::printf("pub: no reader matched within %d ms\n", o.timeout_ms);
+      return 2;
+    }
+    std::this_thread::sleep_for(2ms);
   }
   // Acknowledged, or the harness saw the subscriber finish (a reader that exits right after its
   // last sample may leave a Fast DDS writer waiting for an ACKNACK until the reader's lease ends).
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  auto stopped = [&] { return !o.stop_file.empty() && std::filesystem::exists(o.stop_file); };
   bool acked = false;
   while (!(acked = w->wait_for_acknowledgments(50ms)) && !stopped()) {
     if (std::chrono::steady_clock::now() > deadline) {
