@@ -44,9 +44,16 @@ class SignalScope {
     sa.sa_handler = on_launcher_signal;
     sigemptyset(&sa.sa_mask);
     for (std::size_t i = 0; i < std::size(kSignals); ++i) ::sigaction(kSignals[i], &sa, &old_[i]);
+    // A closed stdout/stderr (`dcalnet launch … | head`) must not kill the supervisor mid-run:
+    // a write then fails with EPIPE instead. Children get SIGPIPE back (process.cpp).
+    struct sigaction ign {};
+    ign.sa_handler = SIG_IGN;
+    sigemptyset(&ign.sa_mask);
+    ::sigaction(SIGPIPE, &ign, &old_pipe_);
   }
   ~SignalScope() {
     for (std::size_t i = 0; i < std::size(kSignals); ++i) ::sigaction(kSignals[i], &old_[i], nullptr);
+    ::sigaction(SIGPIPE, &old_pipe_, nullptr);
   }
   SignalScope(const SignalScope&) = delete;
   SignalScope& operator=(const SignalScope&) = delete;
@@ -54,6 +61,7 @@ class SignalScope {
  private:
   static constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
   struct sigaction old_[std::size(kSignals)] {};
+  struct sigaction old_pipe_ {};
 };
 
 std::string_view state_name(dds::ServiceState s) {
@@ -75,6 +83,7 @@ struct ServiceView {
   dds::ServiceState state = dds::ServiceState::Starting;
   double t = 0.0;
   std::string detail;
+  std::string counters;  ///< the last detail that was a JSON object (a service's run counters)
   std::uint64_t beats = 0;
 };
 
@@ -243,6 +252,7 @@ void Run::drain_dds() {
     v.state = hb.state;
     v.t = hb.t;
     v.detail = hb.detail;
+    if (!hb.detail.empty() && hb.detail.front() == '{') v.counters = hb.detail;
     ++v.beats;
     if (changed) {
       spdlog::debug("launch: {} (pid {}) {}{}", hb.service, hb.pid, state_name(hb.state),
@@ -641,8 +651,14 @@ void Run::write_launcher_json(int exit_code) {
     const auto v = views_.find(r.name);
     json last = nullptr;
     if (v != views_.end() && v->second.seen)
+    {
+      json counters = nullptr;
+      if (!v->second.counters.empty())
+        counters = json::parse(v->second.counters, nullptr, /*allow_exceptions=*/false);
+      if (counters.is_discarded()) counters = v->second.counters;
       last = {{"state", std::string(state_name(v->second.state))}, {"t", v->second.t},
-              {"detail", v->second.detail}, {"beats", v->second.beats}};
+              {"detail", v->second.detail}, {"beats", v->second.beats}, {"counters", counters}};
+    }
     procs.push_back({{"name", r.name}, {"backend", p ? p->backend : ""},
                      {"command", spec_of(*p).spawn.argv}, {"log", "logs/" + r.name + ".log"},
                      {"restart_policy", r.restart}, {"max_restarts", r.max_restarts},

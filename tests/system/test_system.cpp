@@ -1,0 +1,358 @@
+// System tests (label `system`): `dcalnet launch` runs planner, controller, plant and monitor as
+// separate processes over DDS on loopback. Each test has DDS domains of its own (200..231) so that
+// tests, and other runs on the host, cannot cross-talk; ctest runs them serially (RUN_SERIAL).
+// Every run folder stays in <build>/test-runs/<test>/ for inspection.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <ostream>
+#include <set>
+#include <thread>
+
+#include "control/control_law.hpp"
+#include "launcher/shm.hpp"
+#include "sim/runner.hpp"
+#include "system_util.hpp"
+
+namespace dcalnet::systest {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string tail(const std::string& s, std::size_t n = 4000) {
+  return s.size() <= n ? s : "…" + s.substr(s.size() - n);
+}
+
+/// Everything a failed run leaves to read: the launcher's log and every service log's tail.
+std::string diagnostics(const Launch& l, const fs::path& run) {
+  std::string d = "---- launcher log ----\n" + tail(l.log_text());
+  if (fs::exists(run / "logs"))
+    for (const auto& f : fs::directory_iterator(run / "logs"))
+      d += "\n---- " + f.path().filename().string() + " ----\n" + tail(read_file(f.path()), 1500);
+  return d;
+}
+
+/// The in-process reference (dcalnet::sim, what `dcalnet sim` runs) into dir.
+nlohmann::json in_process(const scenario::Scenario& s, control::LawKind law, const fs::path& dir) {
+  sim::RunOptions opt;
+  opt.out_dir = dir;
+  const auto r = sim::run(s, law, opt);
+  EXPECT_TRUE(r.complete) << r.stop_reason;
+  return read_json(dir / "summary.json");
+}
+
+const nlohmann::json* find_process(const nlohmann::json& launcher, const std::string& name) {
+  for (const auto& p : launcher.at("processes"))
+    if (p.at("name") == name) return &p;
+  return nullptr;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Lockstep reproduces the in-process loop, column for column.
+//
+// Lockstep is virtual time: the plant publishes state k and applies the command answering k
+// before advancing, which is the in-process loop's exact call sequence (sim/runner.hpp). Every
+// double crosses DDS as its IEEE-754 bits (CDR), the planner builds the same table with the same
+// code, and timeseries.csv prints %.17g (round-trip exact), so the files must be identical — no
+// tolerance at all: any difference means the distributed path computed something else.
+// Case ii with d_p, d_v, d_q disturbances: on Cyclone the whole 20 s (payload ramp 4–8 s, the
+// loaded arm after); with Fast DDS in the loop the first 5 s (every disturbance, the first move/
+// dwell cycle and the start of the ramp) to keep the suite's budget: a Fast DDS lockstep run
+// currently pauses ~3 s every 500 steps (see the report), and the 15 s more would only repeat
+// the same per-step path.
+struct LockstepCase {
+  const char* name;
+  const char* law;
+  const char* backend;
+  const char* processes;  ///< extra YAML: per-process backends
+  int domain;
+  double duration;        ///< 0 = the scenario's (20 s)
+};
+void PrintTo(const LockstepCase& c, std::ostream* os) { *os << c.name; }
+
+class Lockstep : public ::testing::TestWithParam<LockstepCase> {};
+
+TEST_P(Lockstep, ReproducesTheInProcessRunOfCase2) {
+  const auto& c = GetParam();
+  const fs::path dir = fresh_dir(std::string("lockstep-") + c.name);
+  scenario::Scenario s;
+  const fs::path scen = write_scenario(dir, "case2", c.duration, &s);
+  const auto law = *control::law_from_string(c.law);
+  const auto ref = in_process(s, law, dir / "in-process");
+
+  const fs::path exp = write_experiment(
+      dir, {std::string("lockstep-") + c.name, scen, c.law, "lockstep", c.backend, c.domain, c.processes});
+  const fs::path run = dir / "run";
+  Launch l(exp, run, {"--timeout", "240", "--stall-timeout", "30"});
+  const auto st = l.wait(260s);
+  ASSERT_TRUE(st) << "launch did not finish\n" << diagnostics(l, run);
+  ASSERT_TRUE(st->ok()) << st->text() << "\n" << diagnostics(l, run);
+
+  const Csv a = read_csv(dir / "in-process/timeseries.csv");
+  const Csv b = read_csv(run / "timeseries.csv");
+  ASSERT_EQ(a.rows.size(), static_cast<std::size_t>(s.steps() / s.record_every()));
+  EXPECT_EQ(compare_csv(a, b), "") << "distributed lockstep differs from dcalnet::sim";
+
+  const auto got = read_json(run / "summary.json");
+  std::printf("[ lockstep %-16s ] in-process: %s\n", c.name, summary_line(ref).c_str());
+  std::printf("[ lockstep %-16s ] launched:   %s\n", c.name, summary_line(got).c_str());
+  const auto lj = read_json(run / "launcher.json");
+  ASSERT_TRUE(lj.is_object());
+  EXPECT_EQ(lj.at("outcome"), "completed");
+  EXPECT_EQ(lj.at("restarts_total"), 0);
+  std::printf("[ lockstep %-16s ] wall %.1f s (discovery %.1f s)\n", c.name,
+              lj.at("wall_time_s").get<double>(), lj.at("discovery_s").get<double>());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Vendors, Lockstep,
+    ::testing::Values(
+        LockstepCase{"cyclone_ecal", "ecal", "cyclone", "", 200, 0.0},
+        LockstepCase{"cyclone_dcal", "dcal", "cyclone", "", 202, 0.0},
+        LockstepCase{"fastdds_ecal", "ecal", "fastdds", "", 204, 5.0},
+        LockstepCase{"fastdds_dcal", "dcal", "fastdds", "", 206, 5.0},
+        // Planner and plant on Fast DDS, controller and monitor on Cyclone: the table and both
+        // directions of the control loop cross vendors.
+        LockstepCase{"mixed_ecal", "ecal", "cyclone",
+                     "processes: {planner: {backend: fastdds}, plant: {backend: fastdds}, "
+                     "controller: {backend: cyclone}}\n", 208, 5.0},
+        LockstepCase{"mixed_dcal", "dcal", "cyclone",
+                     "processes: {planner: {backend: fastdds}, plant: {backend: fastdds}, "
+                     "controller: {backend: cyclone}}\n", 210, 5.0}),
+    [](const auto& p) { return std::string(p.param.name); });
+
+// ---------------------------------------------------------------------------------------------
+// Realtime at 1 kHz for 10 s (case ii shortened to 10 s: two payload-ramp periods and the start
+// of the loaded phase).
+//
+// Envelope: in realtime the command answering state k applies from tick k + 1, one period later
+// than in process, and a late command is held (zero-order hold). One period of delay shifts the
+// phase of the fastest disturbance-driven error component (d_v at 15 Hz) by 2π·15·1e-3 ≈ 0.09 rad,
+// so the RMS tracking error moves by some per cent; a few held periods add as little. The bound
+// 2 × the in-process RMS (per joint, whole run) leaves room for a loaded 2-core machine and still
+// catches a loop that does not close: without control the move alone is a 1 rad error.
+// Latencies are printed, not asserted (they measure the machine, not the code).
+struct RealtimeCase {
+  const char* name;
+  const char* backend;
+  int domain;
+};
+void PrintTo(const RealtimeCase& c, std::ostream* os) { *os << c.name; }
+class Realtime : public ::testing::TestWithParam<RealtimeCase> {};
+
+TEST_P(Realtime, RunCompletesWithinTheInProcessEnvelope) {
+  const auto& c = GetParam();
+  const fs::path dir = fresh_dir(std::string("realtime-") + c.name);
+  scenario::Scenario s;
+  const fs::path scen = write_scenario(dir, "case2", 10.0, &s);
+  const auto ref = in_process(s, control::LawKind::DCAL, dir / "in-process");
+  const fs::path exp = write_experiment(
+      dir, {std::string("realtime-") + c.name, scen, "dcal", "realtime", c.backend, c.domain, ""});
+  const fs::path run = dir / "run";
+  Launch l(exp, run, {"--timeout", "120", "--stall-timeout", "20"});
+  const auto st = l.wait(140s);
+  ASSERT_TRUE(st) << "launch did not finish\n" << diagnostics(l, run);
+  ASSERT_TRUE(st->ok()) << st->text() << "\n" << diagnostics(l, run);
+
+  const auto got = read_json(run / "summary.json");
+  ASSERT_TRUE(got.is_object()) << "no summary.json\n" << diagnostics(l, run);
+  EXPECT_EQ(got.value("bounded", false), true);
+  for (int j = 0; j < 2; ++j) {
+    const double r_ref = ref.at("rms_e").at(j).get<double>();
+    const double r_got = got.at("rms_e").at(j).get<double>();
+    EXPECT_LE(r_got, 2.0 * r_ref) << "joint " << j + 1 << ": realtime rms e " << r_got
+                                  << " vs in-process " << r_ref;
+  }
+  std::printf("[ realtime %-8s ] in-process: %s\n", c.name, summary_line(ref).c_str());
+  std::printf("[ realtime %-8s ] launched:   %s\n", c.name, summary_line(got).c_str());
+  const auto lj = read_json(run / "launcher.json");
+  if (const auto* plant = find_process(lj, "plant"))
+    std::printf("[ realtime %-8s ] plant counters: %s\n", c.name,
+                plant->at("last_heartbeat").value("counters", nlohmann::json()).dump().c_str());
+  // The latency figures (printed for the record; they measure this machine).
+  const auto net = read_json(run / "network.json");
+  ASSERT_TRUE(net.is_object()) << "no network.json";
+  std::printf("[ realtime %-8s ] loop latency (state k sent -> command k arrived) us: %s\n", c.name,
+              net.value("loop_latency_us", nlohmann::json()).dump().c_str());
+  for (const char* link : {"state", "command"})
+    if (net.contains("links") && net["links"].contains(link))
+      std::printf("[ realtime %-8s ] link %-7s: %s\n", c.name, link, net["links"][link].dump().c_str());
+  std::printf("[ realtime %-8s ] deadline misses %s, safe hold %s, hold periods %s\n", c.name,
+              net.value("deadline_misses", nlohmann::json()).dump().c_str(),
+              net.value("safe_hold", nlohmann::json()).dump().c_str(),
+              net.value("hold_periods", nlohmann::json()).dump().c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, Realtime,
+                         ::testing::Values(RealtimeCase{"cyclone", "cyclone", 212},
+                                           RealtimeCase{"fastdds", "fastdds", 214}),
+                         [](const auto& p) { return std::string(p.param.name); });
+
+// ---------------------------------------------------------------------------------------------
+// Killing the controller mid-run (realtime): the plant holds the last command for
+// safe_hold_after periods, then damps (safe hold) until commands return; the launcher restarts the
+// controller, which gets the table again (transient-local) and the Start (transient-local), and
+// the loop resumes.
+TEST(Faults, ControllerKilledMidRunIsRestartedAndTheLoopResumes) {
+  const fs::path dir = fresh_dir("fault-controller-killed");
+  scenario::Scenario s;
+  const fs::path scen = write_scenario(dir, "case2", 10.0, &s);
+  constexpr int kSafeHoldAfter = 50;
+  const fs::path exp = write_experiment(
+      dir, {"fault-controller-killed", scen, "dcal", "realtime", "cyclone", 216,
+            "plant: {safe_hold_after: " + std::to_string(kSafeHoldAfter) + "}\n"
+            "processes: {controller: {restart: true, max_restarts: 2}}\n"});
+  const fs::path run = dir / "run";
+  Launch l(exp, run, {"--timeout", "120", "--stall-timeout", "20"});
+  ASSERT_TRUE(l.wait_for_log("Ready after", 60s)) << diagnostics(l, run);
+  std::this_thread::sleep_for(3s);  // about 3 s of plant time in: the arm is moving
+  pid_t victim = -1;
+  for (const auto& p : children_of(l.pid()))
+    if (p.exe == "dcalnet-controller") victim = p.pid;
+  ASSERT_GT(victim, 0) << "no controller child of the launcher";
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+
+  const auto st = l.wait(140s);
+  ASSERT_TRUE(st) << "launch did not finish\n" << diagnostics(l, run);
+  EXPECT_TRUE(st->ok()) << "a restarted controller is a recovery: " << st->text() << "\n"
+                        << diagnostics(l, run);
+
+  const auto lj = read_json(run / "launcher.json");
+  ASSERT_TRUE(lj.is_object());
+  const auto* ctrl = find_process(lj, "controller");
+  ASSERT_TRUE(ctrl);
+  EXPECT_EQ(ctrl->at("restarts"), 1);
+  EXPECT_EQ(ctrl->at("runs").at(0).at("pid"), victim);
+  EXPECT_EQ(ctrl->at("runs").at(0).at("signal"), SIGKILL);
+  EXPECT_FALSE(ctrl->at("failed").get<bool>());
+  ASSERT_EQ(lj.at("outages").size(), 1u);
+  const auto& outage = lj.at("outages").at(0);
+  EXPECT_FALSE(outage.at("resumed_plant_t").is_null())
+      << "the restarted controller never reported Running: the loop did not resume";
+  std::printf("[ fault ] outage: %s\n", outage.dump().c_str());
+
+  // The plant's own counters (its last running heartbeat): the outage, and the safe hold entered
+  // after exactly safe_hold_after periods of holding: every outage step past the first
+  // safe_hold_after (±1 for the step that counts) is a safe-hold step.
+  const auto* plant = find_process(lj, "plant");
+  ASSERT_TRUE(plant);
+  const auto counters = plant->at("last_heartbeat").at("counters");
+  ASSERT_TRUE(counters.is_object()) << plant->dump();
+  std::printf("[ fault ] plant counters: %s\n", counters.dump().c_str());
+  const long longest = counters.at("longest_outage_steps").get<long>();
+  const long safe = counters.at("safe_hold_steps").get<long>();
+  EXPECT_GE(counters.at("safe_hold_episodes").get<long>(), 1);
+  EXPECT_GT(longest, kSafeHoldAfter) << "a restart takes longer than 50 ms";
+  EXPECT_GE(safe, longest - kSafeHoldAfter - 1) << "the plant did not enter its safe hold in time";
+  // The run still tracks at its end: the last 4 s are after the restart.
+  const auto got = read_json(run / "summary.json");
+  ASSERT_TRUE(got.is_object());
+  EXPECT_EQ(got.value("bounded", false), true);
+  std::printf("[ fault ] summary: %s\n", summary_line(got).c_str());
+  // The run folder records the outage: the monitor's network.json counts the restart (new pid
+  // seen on the heartbeat) and raises it as an alarm, next to the plant's safe-hold figures.
+  const auto net = read_json(run / "network.json");
+  ASSERT_TRUE(net.is_object());
+  EXPECT_EQ(net.at("heartbeats").at("controller").at("restarts"), 1) << net.at("heartbeats");
+  bool alarm = false;
+  for (const auto& a : net.at("alarms").at("raised"))
+    alarm = alarm || a.at("text").get<std::string>().find("controller restarted") != std::string::npos;
+  EXPECT_TRUE(alarm) << net.at("alarms");
+  EXPECT_GE(net.at("safe_hold").at("episodes").get<long>(), 1);
+  std::printf("[ fault ] network.json safe_hold %s, controller %s\n", net.at("safe_hold").dump().c_str(),
+              net.at("controller").dump().c_str());
+  const auto log = read_file(run / "logs/controller.log");
+  EXPECT_NE(log.find("dcalnet launcher: controller (pid " + std::to_string(victim) + ")"),
+            std::string::npos) << "the restart is marked in the service's log";
+}
+
+// A process that fails without a restart policy fails the run: non-zero exit, everything stopped.
+TEST(Faults, CrashWithoutRestartFailsTheRunAndStopsTheRest) {
+  const fs::path dir = fresh_dir("fault-no-restart");
+  const fs::path scen = write_scenario(dir, "case2", 30.0);
+  const fs::path exp = write_experiment(
+      dir, {"fault-no-restart", scen, "dcal", "realtime", "cyclone", 218, ""});
+  const fs::path run = dir / "run";
+  Launch l(exp, run, {"--timeout", "120"});
+  ASSERT_TRUE(l.wait_for_log("Ready after", 60s)) << diagnostics(l, run);
+  std::vector<pid_t> kids;
+  pid_t victim = -1;
+  for (const auto& p : children_of(l.pid())) {
+    kids.push_back(p.pid);
+    if (p.exe == "dcalnet-controller") victim = p.pid;
+  }
+  ASSERT_GT(victim, 0);
+  ::kill(victim, SIGKILL);
+  const auto st = l.wait(60s);
+  ASSERT_TRUE(st) << diagnostics(l, run);
+  EXPECT_EQ(st->code, 1) << st->text();
+  EXPECT_EQ(wait_gone(kids, 1s), std::vector<pid_t>{});
+  const auto lj = read_json(run / "launcher.json");
+  ASSERT_TRUE(lj.is_object());
+  EXPECT_EQ(lj.at("outcome"), "failed");
+  EXPECT_TRUE(find_process(lj, "controller")->at("failed").get<bool>());
+}
+
+// ---------------------------------------------------------------------------------------------
+// No orphans: whatever happens to the launcher, its children go with it (checked by PID).
+TEST(NoOrphans, SigintStopsEveryProcessCleanly) {
+  const fs::path dir = fresh_dir("orphans-sigint");
+  const fs::path scen = write_scenario(dir, "case2", 60.0);
+  // Fast DDS: the vendor that can leave /dev/shm segments behind.
+  const fs::path exp =
+      write_experiment(dir, {"orphans-sigint", scen, "dcal", "realtime", "fastdds", 226, ""});
+  const auto shm_before = launcher::fastdds_shm_entries();
+  const fs::path run = dir / "run";
+  Launch l(exp, run, {"--timeout", "120"});
+  ASSERT_TRUE(l.wait_for_log("Ready after", 60s)) << diagnostics(l, run);
+  std::this_thread::sleep_for(1s);
+  std::vector<pid_t> kids;
+  for (const auto& p : children_of(l.pid())) kids.push_back(p.pid);
+  ASSERT_GE(kids.size(), 4u);
+  ::kill(l.pid(), SIGINT);
+  // Stop + 5 s + SIGTERM + 3 s bounds it; 30 s only guards a loaded machine.
+  const auto st = l.wait(30s);
+  ASSERT_TRUE(st) << "launcher did not stop on SIGINT\n" << diagnostics(l, run);
+  EXPECT_EQ(st->code, 130) << st->text();
+  EXPECT_EQ(wait_gone(kids, 1s), std::vector<pid_t>{}) << "children outlived the launcher";
+  const auto lj = read_json(run / "launcher.json");
+  ASSERT_TRUE(lj.is_object());
+  EXPECT_EQ(lj.at("outcome"), "interrupted");
+  EXPECT_EQ(lj.at("killed").size(), 0u) << "every service stops on Stop/SIGTERM: " << lj.at("killed");
+  // Fast DDS segments that appeared during the run and that no process uses are leftovers.
+  const auto left = launcher::fastdds_shm_entries();
+  const auto used = launcher::shm_in_use();
+  std::vector<std::string> leftovers;
+  for (const auto& n : left)
+    if (!shm_before.count(n) && !used.count(n)) leftovers.push_back(n);
+  EXPECT_TRUE(leftovers.empty()) << "left in /dev/shm: " << leftovers.size() << ", first "
+                                 << leftovers.front();
+}
+
+TEST(NoOrphans, ChildrenDieWithASigkilledLauncher) {
+  const fs::path dir = fresh_dir("orphans-sigkill");
+  const fs::path scen = write_scenario(dir, "case2", 60.0);
+  const fs::path exp =
+      write_experiment(dir, {"orphans-sigkill", scen, "dcal", "realtime", "cyclone", 228, ""});
+  const auto shm_before = launcher::fastdds_shm_entries();
+  const fs::path run = dir / "run";
+  Launch l(exp, run, {"--timeout", "120"});
+  ASSERT_TRUE(l.wait_for_log("Ready after", 60s)) << diagnostics(l, run);
+  std::vector<pid_t> kids;
+  for (const auto& p : children_of(l.pid())) kids.push_back(p.pid);
+  ASSERT_GE(kids.size(), 4u);
+  ::kill(l.pid(), SIGKILL);
+  ASSERT_TRUE(l.wait(10s));
+  // PR_SET_PDEATHSIG = SIGKILL: the kernel kills them as the launcher exits; 5 s bounds a loaded
+  // machine's scheduling, not the mechanism.
+  EXPECT_EQ(wait_gone(kids, 5s), std::vector<pid_t>{}) << "children outlived a SIGKILLed launcher";
+  // Nobody cleaned up after a SIGKILL: remove what the run left (and say so).
+  const auto removed = launcher::clean_fastdds_shm(shm_before);
+  if (!removed.empty()) std::printf("[ orphans ] removed %zu /dev/shm leftovers\n", removed.size());
+}
+
+}  // namespace
+}  // namespace dcalnet::systest
