@@ -110,7 +110,8 @@ void Recorder::add(const analysis::Sample& s, const Regressor* Wd) {
 
   const bool record = (k_ % record_every_) == 0;
   const bool trace = (k_ % trace_every_) == 0;
-  if ((record || trace) && Wd) {
+  // λ_min(G) is an r×r eigenproblem: solve it only where a value is written or traced.
+  if (Wd && ((record && ts_) || trace)) {
     pe_last_ = pe_.index();
     if (!have_pe_) pe_min_ = pe_max_ = pe_last_;
     // min/max only over full windows: a half-filled window is not A.3's integral over δ.

@@ -193,7 +193,7 @@ void case_iii(const Study& st, std::vector<Claim>& out) {
   bool monotone = true;
   double prev = theta_hat_norm(at(e, 10.0));
   growth += fmt::format("|Θ̂| at 10 s: {}", g3(prev));
-  for (double t = 20.0; t <= T + 1e-6; t += 10.0) {
+  for (double t = 20.0; t <= E->scenario.duration + 1e-6; t += 10.0) {
     const double cur = theta_hat_norm(at(e, t));
     growth += fmt::format(", {:.0f} s: {}", t, g3(cur));
     monotone = monotone && cur > prev;
@@ -201,9 +201,10 @@ void case_iii(const Study& st, std::vector<Claim>& out) {
   }
   const double rate = e.summary["drift_last_window"].value("rate_per_s", 0.0);
   const double th = e.metrics.theta_true_final.norm();
-  const double t_100 = first_time(e, [](const TracePoint& p) { return p.theta_err > p.theta.norm(); });
-  const double t_1000 =
-      first_time(e, [](const TracePoint& p) { return p.theta_err > 10.0 * p.theta.norm(); });
+  const double t_2x = first_time(e, [](const TracePoint& p) { return p.theta_hat.norm() > 2.0 * p.theta.norm(); });
+  const double t_10x =
+      first_time(e, [](const TracePoint& p) { return p.theta_hat.norm() > 10.0 * p.theta.norm(); });
+  const double d_2x = first_time(d, [](const TracePoint& p) { return p.theta_hat.norm() > 2.0 * p.theta.norm(); });
   std::string longer;
   if (const auto* EL = st.find("case3-long/ecal")) {
     const auto& el = EL->result;
@@ -216,16 +217,18 @@ void case_iii(const Study& st, std::vector<Claim>& out) {
   }
   out.push_back({"Case iii", "ECAL's estimates drift without settling (the drift keeps growing)",
                  verdict(monotone && rate > 0.01 * th),
-                 growth + fmt::format(" (|Θ| = {}); drift rate over the last 10 s {} /s. |Θ̃| exceeds "
-                                      "|Θ| at t = {} s and 10 |Θ| at t = {} s.",
-                                      g3(th), g3(rate), g3(t_100), g3(t_1000)) +
+                 growth + fmt::format(" (|Θ| = {}); drift rate over the last 10 s {} /s. How soon "
+                                      "ECAL goes wrong: |Θ̂| exceeds 2 |Θ(t)| at t = {} s and 10 |Θ(t)| "
+                                      "at t = {} s (DCAL: {}).",
+                                      g3(th), g3(rate), g3(t_2x), g3(t_10x),
+                                      d_2x < 0 ? std::string("never") : "at t = " + g3(d_2x) + " s") +
                      longer});
   const bool diverged = !e.bounded;
   out.push_back(
       {"Case iii", "ECAL becomes unstable (the closed loop diverges)", verdict(diverged),
        diverged
            ? fmt::format("the run left the bound at t = {} s ({}).", g3(e.stopped_at), e.stop_reason)
-           : fmt::format("in this simulation the state stays bounded for the whole {:.0f} s: max |e| "
+           : fmt::format("In this simulation the state stays bounded for the whole {:.0f} s: max |e| "
                          "over the last 4 s ECAL {} vs DCAL {} rad. What grows is the control effort: "
                          "RMS τ over the last 4 s ECAL {} vs DCAL {} N·m (max |τ| ECAL {} N·m), carried "
                          "by the drifting Θ̂ times the disturbed regressor. The plant has no torque "
@@ -432,8 +435,8 @@ void write_report(const Study& s, const std::vector<Claim>& claims) {
   std::string section;
   for (const auto& c : claims) {
     if (c.section != section) {
+      o << (section.empty() ? "" : "\n") << "### " << c.section << "\n\n";
       section = c.section;
-      o << "### " << section << "\n\n";
     }
     o << "- **" << c.statement << "** — **" << c.verdict << "**. " << c.evidence << "\n";
   }
