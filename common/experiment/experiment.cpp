@@ -287,9 +287,9 @@ void validate(const Experiment& e) {
 
   const auto& p = e.plant;
   const int n = static_cast<int>(e.scenario.q0.size());
-  if (p.torque_limit.size() != n)
+  if (p.torque_limit.size() != n && p.torque_limit.size() != 0)
     bad("plant.torque_limit", "<" + std::to_string(p.torque_limit.size()) + " entries>",
-        "expected " + std::to_string(n) + " entries (one per joint)");
+        "expected " + std::to_string(n) + " entries (one per joint), or [] for no clamp");
   for (int i = 0; i < p.torque_limit.size(); ++i)
     if (!(p.torque_limit(i) > 0.0) || !std::isfinite(p.torque_limit(i)))
       bad("plant.torque_limit[" + std::to_string(i) + "]", fmt_double(p.torque_limit(i)),
@@ -418,15 +418,17 @@ Experiment parse_experiment(const std::string& yaml_text, const fs::path& file_l
   }
 
   const int joints = static_cast<int>(e.scenario.q0.size());
-  e.plant.torque_limit = Vec::Constant(joints, kDefaultTorqueLimit);
+  e.plant.torque_limit = Vec(0);
   if (auto p = root["plant"]) {
     rd.check_map(p, "plant", {"torque_limit", "max_command_age_steps", "safe_hold_after",
                               "safe_hold_damping", "lockstep_timeout_s"});
     if (auto n = p["torque_limit"]) {
-      if (!n.IsSequence() || static_cast<int>(n.size()) != joints)
+      if (!n.IsSequence() || (static_cast<int>(n.size()) != joints && n.size() != 0))
         rd.fail("plant.torque_limit", n,
-                "expected a list of " + std::to_string(joints) + " numbers (one per joint)");
-      for (int i = 0; i < joints; ++i)
+                "expected a list of " + std::to_string(joints) +
+                    " numbers (one per joint), or [] for no clamp");
+      e.plant.torque_limit = Vec(static_cast<Eigen::Index>(n.size()));
+      for (int i = 0; i < static_cast<int>(n.size()); ++i)
         e.plant.torque_limit(i) = rd.positive(n[static_cast<std::size_t>(i)],
                                               "plant.torque_limit[" + std::to_string(i) + "]");
     }

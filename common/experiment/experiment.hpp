@@ -21,7 +21,7 @@
 //   table_chunk_rows: 1000            (1..100000)
 //   discovery_timeout_s: 20
 //   controller: {hold_periods: 5, damping: 5.0, state_deadline_s: 0.005}
-//   plant: {torque_limit: [1000, 1000], max_command_age_steps: 20, safe_hold_after: 50,
+//   plant: {torque_limit: [], max_command_age_steps: 20, safe_hold_after: 50,   ([] = no clamp)
 //           safe_hold_damping: 20.0, lockstep_timeout_s: 0.5}
 //   processes:                        (a map by service name; absent services take the defaults)
 //     planner: {backend: fastdds, host: local, enabled: true, restart: false, max_restarts: 3,
@@ -83,16 +83,15 @@ struct ControllerPolicy {
 
 /// What the plant does with commands (the hardware side's own safety).
 struct PlantPolicy {
-  /// |τ_i| clamp [N·m] (n entries). Default 1000 N·m: above anything the paper's cases command,
-  /// so that a distributed lockstep run reproduces the in-process loop (which has no clamp).
+  /// |τ_i| clamp [N·m]: n entries, or none (empty, the default) for no clamp. No default
+  /// value fits every case: ECAL in case ii commands over 1000 N·m once its estimate drifts,
+  /// and the in-process loop, which a lockstep run must reproduce, has no clamp.
   Vec torque_limit;
   int max_command_age_steps = 20;   ///< older commands are stale: rejected, counted
   int safe_hold_after = 50;      ///< periods without a valid command → safe hold (damping)
   double safe_hold_damping = 20.0;  ///< τ = −safe_hold_damping·q̇ in safe hold [N·m·s/rad]
   double lockstep_timeout_s = 0.5;  ///< lockstep: wait this long for command k, then declare it lost
 };
-
-inline constexpr double kDefaultTorqueLimit = 1000.0;  ///< [N·m], see PlantPolicy::torque_limit
 
 struct Experiment {
   std::string name;

@@ -82,8 +82,7 @@ TEST_F(ExperimentFile, MinimalFileTakesTheDefaults) {
     EXPECT_EQ(p.enabled, p.name != "telemetry") << p.name;
     EXPECT_FALSE(p.restart) << p.name;
   }
-  ASSERT_EQ(e.plant.torque_limit.size(), 2);
-  EXPECT_EQ(e.plant.torque_limit(0), experiment::kDefaultTorqueLimit);
+  EXPECT_EQ(e.plant.torque_limit.size(), 0) << "no clamp unless asked (the in-process loop has none)";
   EXPECT_TRUE(e.links_file.empty());
 }
 
@@ -185,6 +184,14 @@ TEST_F(ExperimentFile, NegativeSeed) { expect_error(experiment("seed: -1\n"), "s
 
 TEST_F(ExperimentFile, TorqueLimitWrongLength) {
   expect_error(experiment("plant: {torque_limit: [100]}\n"), "plant.torque_limit", "[100]");
+}
+
+TEST_F(ExperimentFile, EmptyTorqueLimitMeansNoClamp) {
+  const auto e = experiment::load_experiment(experiment("plant: {torque_limit: []}\n"));
+  EXPECT_EQ(e.plant.torque_limit.size(), 0);
+  const auto f = experiment::load_experiment(experiment("plant: {torque_limit: [250, 80]}\n", "f.yaml"));
+  ASSERT_EQ(f.plant.torque_limit.size(), 2);
+  EXPECT_EQ(f.plant.torque_limit(1), 80.0);
 }
 
 TEST_F(ExperimentFile, TorqueLimitNotPositive) {

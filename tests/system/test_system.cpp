@@ -200,6 +200,7 @@ TEST(Faults, ControllerKilledMidRunIsRestartedAndTheLoopResumes) {
   const fs::path dir = fresh_dir("fault-controller-killed");
   scenario::Scenario s;
   const fs::path scen = write_scenario(dir, "case2", 10.0, &s);
+  const auto ref = in_process(s, control::LawKind::DCAL, dir / "in-process");
   constexpr int kSafeHoldAfter = 50;
   const fs::path exp = write_experiment(
       dir, {"fault-controller-killed", scen, "dcal", "realtime", "cyclone", 216,
@@ -247,11 +248,19 @@ TEST(Faults, ControllerKilledMidRunIsRestartedAndTheLoopResumes) {
   EXPECT_GE(counters.at("safe_hold_episodes").get<long>(), 1);
   EXPECT_GT(longest, kSafeHoldAfter) << "a restart takes longer than 50 ms";
   EXPECT_GE(safe, longest - kSafeHoldAfter - 1) << "the plant did not enter its safe hold in time";
-  // The run still tracks at its end: the last 4 s are after the restart.
+  // The loop resumes: the last 4 s (6–10 s, three seconds after the restart) track within the
+  // realtime envelope of the in-process run (2×, as in Realtime above). The outage's transient
+  // (the arm lags by the distance covered in about 0.5 s) decays with λ_p = 5 s⁻¹, i.e. by
+  // e^-15 before the window opens, so only a loop that did not really resume can miss this.
   const auto got = read_json(run / "summary.json");
   ASSERT_TRUE(got.is_object());
   EXPECT_EQ(got.value("bounded", false), true);
-  std::printf("[ fault ] summary: %s\n", summary_line(got).c_str());
+  std::printf("[ fault ] in-process: %s\n", summary_line(ref).c_str());
+  std::printf("[ fault ] launched:   %s\n", summary_line(got).c_str());
+  for (int j = 0; j < 2; ++j)
+    EXPECT_LE(got.at("rms_e_last4s").at(j).get<double>(),
+              2.0 * ref.at("rms_e_last4s").at(j).get<double>())
+        << "joint " << j + 1 << ": the loop did not resume tracking after the restart";
   // The run folder records the outage: the monitor's network.json counts the restart (new pid
   // seen on the heartbeat) and raises it as an alarm, next to the plant's safe-hold figures.
   const auto net = read_json(run / "network.json");
