@@ -145,6 +145,9 @@ void apply(const QosProfile& p, fdds::DataWriterQos& q) {
   } else {
     q.liveliness().announcement_period = eprosima::fastrtps::c_TimeInfinite;
   }
+  // Fast DDS's default writer heartbeat is 3 s: a sample lost on the way to a Cyclone reader then
+  // waits ~3 s for repair. 100 ms matches Cyclone's own heartbeat interval.
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
 }
 
 void apply(const QosProfile& p, fdds::DataReaderQos& q) { apply_common(p, q); }
