@@ -446,7 +446,7 @@ Experiment parse_experiment(const std::string& yaml_text, const fs::path& file_l
     for (auto it = ps.begin(); it != ps.end(); ++it) {
       const std::string name = it->first.Scalar();
       const std::string path = "processes." + name;
-      const YAML::Node& pn = it->second;
+      const YAML::Node pn = it->second;  // a copy: *it is a temporary
       ProcessSpec& spec = *e.process(name);
       if (pn.IsNull()) continue;  // "telemetry:" alone = the defaults
       rd.check_map(pn, path, {"backend", "host", "enabled", "restart", "max_restarts", "extra_args"});
