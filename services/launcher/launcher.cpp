@@ -238,6 +238,7 @@ void Run::drain_dds() {
         bool old_life = false;  // a previous life of one of ours (restarted) is not foreign
         for (const auto& r : sup_.records())
           for (const auto& run : r.runs) old_life = old_life || run.pid == hb.pid;
+        if (!old_life && bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
         if (!old_life)
           spdlog::warn("launch: heartbeat of '{}' from pid {}, not one of ours: another experiment "
                        "uses domains {}/{}?", hb.service, hb.pid, e_.control_domain,
@@ -259,6 +260,7 @@ void Run::drain_dds() {
                     hb.detail.empty() ? "" : ": " + hb.detail);
       note("heartbeat", hb.service, std::string(state_name(hb.state)) +
                                         (hb.detail.empty() ? "" : ": " + hb.detail));
+      if (hb.state == dds::ServiceState::Failed && bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
       if (hb.state == dds::ServiceState::Failed)
         spdlog::error("launch: {} reports Failed: {}", hb.service, hb.detail);
       // A restarted service that runs again closes its outage.
@@ -268,6 +270,7 @@ void Run::drain_dds() {
           out["resumed_wall_s"] = seconds_since(t0_);
           out["resumed_plant_t"] = last_plant_t_;
           open_outage_.erase(it);
+          if (bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
           spdlog::info("launch: {} is running again (pid {})", hb.service, hb.pid);
         }
       }
@@ -427,6 +430,7 @@ bool Run::wait_until(const std::function<bool()>& done, double deadline_s, const
 
 void Run::progress(bool force) {
   if (!o_.progress) return;
+  if (tty_ && start_s_ < 0.0) return;  // the bar starts with the run; discovery logs lines
   const double now = seconds_since(t0_);
   const double period = tty_ ? 0.2 : 1.0;
   if (!force && now - last_progress_s_ < period) return;
@@ -577,6 +581,7 @@ int Run::execute() {
     // The plant is done, and the monitor (which writes the run folder) too: Stop the rest. The
     // others may wait for Stop by design; finish_grace_s bounds a monitor that never says done.
     if (plant_done_ && done("monitor")) {
+      if (bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
       spdlog::info("launch: plant and monitor done: stopping the rest");
       break;
     }
