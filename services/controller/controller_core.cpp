@@ -92,9 +92,6 @@ ControllerCore::Answer ControllerCore::answer(const dds::JointStateMsg& s, dds::
     counters_.states_skipped += gap - 1;
     dt = static_cast<double>(gap) * cfg_.period;
   }
-  // The estimate of state k is the Θ̂ that τ_k uses (explicit Euler: updated after the torque),
-  // as the in-process loop records it; a restart resumes from it.
-  est.theta_hat = law_->theta_hat();
   law_->step(m_, row, dt, tau_);
   last_seq_ = s.seq;
   xv_last_ = m_.xv;
@@ -107,6 +104,8 @@ ControllerCore::Answer ControllerCore::answer(const dds::JointStateMsg& s, dds::
   est.robot_id = cfg_.robot_id;
   est.seq = s.seq;
   est.t = s.plant_time;
+  // Θ̂ after the step (the in-process loop records the same): where a restart resumes.
+  est.theta_hat = law_->theta_hat();
   const std::string_view name = control::to_string(cfg_.law);
   est.law.assign(name.data(), name.size());
   return Answer::Command;

@@ -11,7 +11,7 @@
 //                (adaptive) / fixed Θ (ECCL, DCCL); then dt = period.
 //   later:       dt = (k − k_last)·period, so a skipped state integrates the elapsed time.
 //   law.step(m, row, dt, τ) → TorqueCommand{state_seq = k, τ},
-//                             ParameterEstimate{seq = k, Θ̂ that τ_k used (before its update)}.
+//                             ParameterEstimate{seq = k, Θ̂ after the step's update}.
 //   A state with k ≤ k_last (repeat or reordered) is ignored; a malformed one (size, non-finite)
 //   is rejected. Both are counted.
 //

@@ -23,7 +23,7 @@ void StepAligner::make_room(std::uint64_t seq) {
   // Data ran a whole window ahead of the oldest incomplete row: emit rows with what they have.
   while (seq >= next_ + ring_.size()) {
     AlignedRow row;
-    if (!next(row, true)) {  // nothing known at all for next_ (no truth ever): skip it
+    if (!pop_slot(row, true)) {  // nothing known at all for next_ (no truth ever): skip it
       Slot& s = ring_[next_ % ring_.size()];
       s.truth = s.est = s.applied = false;
       ++next_;
@@ -91,12 +91,17 @@ bool StepAligner::next(AlignedRow& out, bool force) {
     forced_.erase(forced_.begin());
     return true;
   }
+  return pop_slot(out, force);
+}
+
+bool StepAligner::pop_slot(AlignedRow& out, bool force) {
   Slot& s = ring_[next_ % ring_.size()];
   const bool mine = s.seq == next_;
   const bool truth = mine && s.truth, est = mine && s.est, applied = mine && s.applied;
   // Estimate k can no longer come once a later one was seen (the controller writes in order).
   const bool est_settled = est || (max_est_seq_ && *max_est_seq_ > next_);
   if (!force && !(truth && applied && est_settled)) return false;
+  if (next_ >= horizon_) return false;  // no sample ever named this row (forcing stops here)
   if (!truth && !have_truth_) return false;  // nothing to build a row from
   if (truth) {
     last_truth_ = s.t;

@@ -6,8 +6,9 @@
 //   t, true q, q̇, Θ(t)           from PlantTruth k
 //   x_d, ẋ_d, ẍ_d, W_d           from the scenario's trajectory at t = k·period (computed here
 //                                exactly as build_dcal_table computes row k)
-//   Θ̂                            from ParameterEstimate k (the Θ̂ τ_k used); a state the
-//                                controller never answered carries the previous Θ̂ (counted)
+//   Θ̂                            from ParameterEstimate k (Θ̂ after step k's update, as the
+//                                in-process loop records it); a state the controller never
+//                                answered carries the previous Θ̂ — the current one (counted)
 //   τ                            from the applied torque k (what the plant applied)
 // and is emitted in seq order once truth k and applied k are in and estimate k is in or can no
 // longer come (a later estimate was seen: the controller publishes in seq order). A window of
@@ -89,7 +90,8 @@ class StepAligner {
   void add_estimate(const dds::ParamEstimateMsg& m);
   void add_applied(const dds::TorqueCommandMsg& m);
 
-  /// Pops the next ready row into `out`; `force` pops it even if incomplete (end of run).
+  /// Pops the next ready row into `out`; `force` pops it even if incomplete (end of run), up to
+  /// the horizon (the newest seq any sample named).
   bool next(AlignedRow& out, bool force = false);
   std::uint64_t next_seq() const { return next_; }
   /// Highest seq any sample referred to (+1), i.e. rows that could still be emitted.
@@ -108,6 +110,7 @@ class StepAligner {
   };
   Slot* slot_for(std::uint64_t seq);  ///< nullptr if late
   void make_room(std::uint64_t seq);
+  bool pop_slot(AlignedRow& out, bool force);  ///< row next_ from the ring
 
   int n_, r_;
   std::vector<Slot> ring_;

@@ -125,7 +125,7 @@ const AppliedTorque& CommandArbiter::select(std::uint64_t k, const Vec& qd) {
   std::size_t w = 0;
   for (std::size_t i = 0; i < pending_count_; ++i) {
     if (pending_[i].from <= k) {
-      if (i != best) ++counters_.rejected_older;
+      if (i != best) ++counters_.superseded;
       continue;
     }
     if (w != i) std::swap(pending_[w], pending_[i]);
@@ -248,7 +248,7 @@ void LoopMonitor::tick(std::uint64_t k) {
   if (k > max_age_ + 1) settle(k - max_age_ - 1);
 }
 
-void LoopMonitor::finish(std::uint64_t k_end) { settle(k_end); }
+void LoopMonitor::finish(std::uint64_t k_end) { settle(k_end > late_after_ ? k_end - late_after_ : 0); }
 
 void LoopMonitor::fill(dds::LinkStatsMsg& out) const {
   out.delivered = answered_;

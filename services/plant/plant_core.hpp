@@ -11,6 +11,8 @@
 //       wrong size, non-finite τ;
 //       stale      — k − s > max_command_age_steps;
 //       older      — (s, seq) not newer than the command already applied (never regress).
+//     Of several commands due at one step the newest wins; the others are superseded (counted
+//     apart: in realtime two answers often arrive within one period).
 //   select(k, q̇_measured) — the torque of step k:
 //       the newest pending command whose step has come (and is still fresh) → "cmd";
 //       else the last applied one (zero-order hold; zero torque before the first) → "hold";
@@ -60,6 +62,7 @@ struct ArbiterCounters {
   std::uint64_t rejected_stale = 0;
   std::uint64_t rejected_older = 0;    ///< superseded: older than what was applied
   std::uint64_t rejected_overflow = 0; ///< pending queue full (delays too long for it)
+  std::uint64_t superseded = 0;        ///< due at the same step as a newer one (not an error)
   std::uint64_t steps_command = 0;     ///< steps that applied a new command
   std::uint64_t steps_hold = 0;        ///< steps holding the previous one (or zero before the first)
   std::uint64_t steps_safe_hold = 0;
@@ -171,7 +174,8 @@ class LoopMonitor {
   void answer(std::uint64_t s, std::int64_t arrival_ns, std::uint64_t now);
   /// The plant reached step k: states older than k − max_age are settled.
   void tick(std::uint64_t k);
-  /// End of run at step k_end (exclusive): every state sent is settled.
+  /// End of run at step k_end (exclusive): states whose answer could still have been applied
+  /// (< k_end − late_after) are settled; the last late_after states' answers had no step left.
   void finish(std::uint64_t k_end);
 
   std::uint64_t answered() const { return answered_; }

@@ -96,6 +96,7 @@ int PlantService::run() {
           {"rejected", {{"total", a.rejected()}, {"non_finite", a.rejected_nonfinite},
                         {"stale", a.rejected_stale}, {"older", a.rejected_older},
                         {"bad_size", a.rejected_size}, {"overflow", a.rejected_overflow}}},
+          {"superseded", a.superseded},
           {"commands_lost_emulated", core.commands_lost()}, {"lockstep_timeouts", core.timeouts()},
           {"loop_answered", loop.answered()}, {"loop_lost", loop.lost()}, {"loop_late", loop.late()},
           {"loop_p50_us", loop.latency().quantile_ns(0.5) * 1e-3},

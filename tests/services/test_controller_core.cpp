@@ -64,7 +64,7 @@ TEST_P(EveryLaw, AnswersExactlyLikeTheInProcessLoop) {
     ASSERT_EQ(est.seq, static_cast<std::uint64_t>(k));
     ASSERT_EQ(cmd.law, control::to_string(GetParam()));
     ASSERT_EQ(cmd.tau, ref_tau) << "step " << k;
-    ASSERT_EQ(est.theta_hat, ref_law->theta_hat()) << "step " << k;
+    ASSERT_EQ(est.theta_hat, ref_law->theta_hat()) << "step " << k << ": Θ̂ after the step";
     plant.advance(cmd.tau, s.control_period);
   }
   EXPECT_EQ(core.counters().states_answered, static_cast<std::uint64_t>(s.steps()));

@@ -124,7 +124,8 @@ TEST(CommandArbiter, NeverRegressesToAnOlderCommand) {
   a.offer(cmd(7, 1, 1), 9, 9);
   const auto& t = a.select(9, kQd);
   EXPECT_EQ(t.state_seq, 8u);
-  EXPECT_EQ(a.counters().rejected_older, 3u);
+  EXPECT_EQ(a.counters().rejected_older, 2u);
+  EXPECT_EQ(a.counters().superseded, 1u);
 }
 
 // Lockstep: the command answering k applies from k + d_state + d_cmd; a lost one leaves the
@@ -156,7 +157,8 @@ TEST(PlantCoreLockstep, DelaysInStepsAndLoss) {
                                     K::Hold, K::Command, K::Hold, K::Hold}));
   EXPECT_EQ(answered, (std::vector<std::uint64_t>{0, 0, 0, 1, 1, 5, 5, 7, 7, 7}));
   EXPECT_EQ(core.commands_lost(), 1u);
-  EXPECT_EQ(core.arbiter().counters().rejected_older, 2u);  // cmd 3 at k=5, cmd 6 at k=9
+  EXPECT_EQ(core.arbiter().counters().superseded, 1u);      // cmd 3 at k=5 (cmd 5 due too)
+  EXPECT_EQ(core.arbiter().counters().rejected_older, 1u);  // cmd 6 at k=9 (7 applied)
 }
 
 TEST(PlantCoreLockstep, EmptyAnswerHoldsThePreviousCommand) {
@@ -194,7 +196,7 @@ TEST(PlantCoreLockstep, UnimpairedLoopIsTheInProcessLoop) {
   svc::ControllerCore ctl(arm, cc);
   ctl.set_table(table);
   auto pol = policy();
-  pol.torque_limit = Vec::Constant(2, experiment::kDefaultTorqueLimit);
+  pol.torque_limit.resize(0);  // the experiment default: no clamp (the in-process loop has none)
   svc::PlantCore pc(arm, s.plant_config(), pol, s.control_period);
 
   plant::Plant ref(arm, s.plant_config());
@@ -247,6 +249,32 @@ TEST(CommandArbiter, BadPolicyNamesTheKey) {
   p = policy();
   p.safe_hold_after = -1;
   EXPECT_THROW(svc::CommandArbiter(p, 2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dcalnet
+
+namespace dcalnet {
+namespace {
+
+TEST(LoopMonitor, LatencyLostAndLate) {
+  svc::LoopMonitor loop(/*max_age=*/3, /*late_after=*/1, 16);
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    loop.state_sent(k, 1'000'000 * static_cast<std::int64_t>(k));
+    if (k >= 1 && k != 5 && k != 6) loop.answer(k - 1, 1'000'000 * static_cast<std::int64_t>(k) - 600'000, k);
+    if (k == 8) loop.answer(5, 7'900'000, k);  // state 5 answered 2.9 ms later: late
+    loop.tick(k);
+  }
+  loop.answer(3, 9'000'000, 9);  // a repeat
+  loop.finish(10);
+  // Answered: 0..3, 5 (late), 6..8; lost: 4 (state 9's answer had no step left).
+  EXPECT_EQ(loop.answered(), 8u);
+  EXPECT_EQ(loop.lost(), 1u);
+  EXPECT_EQ(loop.late(), 1u);
+  EXPECT_EQ(loop.repeats(), 1u);
+  // Seven answers took 400 µs, one 2.9 ms: median 400 µs within the histogram's 1.9 % bins.
+  EXPECT_NEAR(loop.latency().quantile_ns(0.5), 400'000.0, 400'000.0 * 0.02);
+  EXPECT_EQ(loop.latency().max_ns(), 2'900'000);
 }
 
 }  // namespace

@@ -1,0 +1,300 @@
+// The monitor's alignment of truth, estimate and applied torque by step seq, its run folder
+// (the layout and content of `dcalnet sim`), and its alarms.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "controller/controller_core.hpp"
+#include "monitor/monitor_core.hpp"
+#include "plant/plant_core.hpp"
+#include "service_fixtures.hpp"
+#include "sim/runner.hpp"
+#include "svc/table_transfer.hpp"
+
+namespace dcalnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+dds::PlantTruthMsg truth(std::uint64_t k) {
+  dds::PlantTruthMsg m;
+  m.seq = k;
+  m.t = 1e-3 * static_cast<double>(k);
+  m.q = Vec::Constant(2, 0.001 * static_cast<double>(k));
+  m.qd = Vec::Constant(2, 0.0);
+  m.theta = (ParamVec(3) << 3.473, 0.196, 0.242).finished();
+  return m;
+}
+dds::ParamEstimateMsg estimate(std::uint64_t k) {
+  dds::ParamEstimateMsg m;
+  m.seq = k;
+  m.theta_hat = ParamVec::Constant(3, static_cast<double>(k));
+  return m;
+}
+dds::TorqueCommandMsg applied(std::uint64_t k, const char* law = "cmd") {
+  dds::TorqueCommandMsg m;
+  m.seq = k;
+  m.state_seq = k;
+  m.tau = Vec::Constant(2, 10.0 + static_cast<double>(k));
+  m.law = law;
+  return m;
+}
+
+TEST(StepAligner, EmitsRowsInSeqOrderOnceComplete) {
+  svc::StepAligner a(2, 3, ParamVec::Constant(3, -1.0), 64);
+  svc::AlignedRow row;
+  a.add_applied(applied(0));
+  a.add_truth(truth(1));
+  EXPECT_FALSE(a.next(row)) << "row 0 lacks its truth";
+  a.add_truth(truth(0));
+  EXPECT_FALSE(a.next(row)) << "row 0's estimate may still come";
+  a.add_estimate(estimate(0));
+  ASSERT_TRUE(a.next(row));
+  EXPECT_EQ(row.seq, 0u);
+  EXPECT_EQ(row.theta_hat, ParamVec::Constant(3, 0.0));
+  EXPECT_EQ(row.tau, Vec::Constant(2, 10.0));
+  EXPECT_EQ(row.applied, "cmd");
+  // Estimate 1 never comes (state 1 was not answered): once estimate 2 is seen, row 1 carries
+  // the Θ̂ of row 0.
+  a.add_applied(applied(1, "hold"));
+  EXPECT_FALSE(a.next(row));
+  a.add_estimate(estimate(2));
+  ASSERT_TRUE(a.next(row));
+  EXPECT_EQ(row.seq, 1u);
+  EXPECT_TRUE(row.estimate_carried);
+  EXPECT_EQ(row.theta_hat, ParamVec::Constant(3, 0.0));
+  EXPECT_EQ(row.applied, "hold");
+  EXPECT_EQ(a.counters().estimate_carried, 1u);
+  // A sample for an emitted row is late (dropped, counted); a repeat is a duplicate.
+  a.add_truth(truth(0));
+  a.add_estimate(estimate(2));
+  EXPECT_EQ(a.counters().late, 1u);
+  EXPECT_EQ(a.counters().duplicates, 1u);
+}
+
+TEST(StepAligner, ScrambledArrivalGivesEveryRowOnceInOrder) {
+  constexpr std::uint64_t N = 3000;
+  // Three topics, each in its own (DDS: per-writer) order, interleaved at random with up to a few
+  // hundred samples of lead between them.
+  std::vector<std::function<void(svc::StepAligner&)>> streams[3];
+  for (std::uint64_t k = 0; k < N; ++k) {
+    streams[0].push_back([k](svc::StepAligner& a) { a.add_truth(truth(k)); });
+    streams[1].push_back([k](svc::StepAligner& a) { a.add_applied(applied(k)); });
+    if (k % 7 != 3) streams[2].push_back([k](svc::StepAligner& a) { a.add_estimate(estimate(k)); });
+  }
+  std::vector<std::function<void(svc::StepAligner&)>> feed;
+  std::size_t pos[3] = {0, 0, 0};
+  std::mt19937 rng(7);
+  while (pos[0] < streams[0].size() || pos[1] < streams[1].size() || pos[2] < streams[2].size()) {
+    std::size_t i = rng() % 3;
+    // Bound the lead (in rows) to well inside the aligner's 1024-row window.
+    auto row_of = [&](std::size_t j) { return j == 2 ? pos[j] * 7 / 6 : pos[j]; };
+    for (std::size_t j = 0; j < 3; ++j)
+      if (pos[j] < streams[j].size() && row_of(i) > row_of(j) + 400) i = j;
+    const std::size_t burst = 1 + rng() % 300;
+    for (std::size_t b = 0; b < burst && pos[i] < streams[i].size(); ++b) feed.push_back(streams[i][pos[i]++]);
+  }
+  svc::StepAligner a(2, 3, ParamVec::Zero(3), 1024);
+  std::vector<svc::AlignedRow> rows;
+  svc::AlignedRow row;
+  for (auto& f : feed) {
+    f(a);
+    while (a.next(row)) rows.push_back(row);
+  }
+  while (a.next(row, /*force=*/true)) rows.push_back(row);
+  ASSERT_EQ(rows.size(), N);
+  for (std::uint64_t k = 0; k < N; ++k) {
+    ASSERT_EQ(rows[k].seq, k);
+    ASSERT_EQ(rows[k].q, truth(k).q);
+    ASSERT_EQ(rows[k].tau, applied(k).tau);
+    const std::uint64_t est_k = k % 7 == 3 ? k - 1 : k;  // carried from the row before
+    ASSERT_EQ(rows[k].theta_hat, estimate(est_k).theta_hat) << k;
+  }
+  EXPECT_EQ(a.counters().estimate_carried, N / 7 + (N % 7 > 3 ? 1 : 0));
+  EXPECT_EQ(a.counters().forced, 0u);
+  EXPECT_EQ(a.counters().truth_missing, 0u);
+}
+
+TEST(StepAligner, AFullWindowForcesTheOldestRowOut) {
+  svc::StepAligner a(2, 3, ParamVec::Zero(3), 8);
+  a.add_truth(truth(0));  // row 0 never gets its applied torque
+  for (std::uint64_t k = 1; k < 12; ++k) {
+    a.add_truth(truth(k));
+    a.add_applied(applied(k));
+    a.add_estimate(estimate(k));
+  }
+  svc::AlignedRow row;
+  std::vector<std::uint64_t> seqs;
+  while (a.next(row)) seqs.push_back(row.seq);
+  ASSERT_FALSE(seqs.empty());
+  EXPECT_EQ(seqs.front(), 0u);
+  EXPECT_GE(a.counters().forced, 1u);
+  EXPECT_EQ(a.counters().applied_missing, 1u);
+  for (std::size_t i = 0; i < seqs.size(); ++i) EXPECT_EQ(seqs[i], i);
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// "" if equal, else the first line that differs (both sides) — files are too long to print.
+std::string first_difference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool ga = static_cast<bool>(std::getline(sa, la)), gb = static_cast<bool>(std::getline(sb, lb));
+    if (!ga && !gb) return "";
+    if (ga != gb || la != lb)
+      return "line " + std::to_string(line) + ":\n  got  " + (ga ? la : "<end>") + "\n  want " + (gb ? lb : "<end>");
+  }
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("dcalnet-test-services-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// The monitor fed the distributed loop's topics — in a scrambled order — writes the run folder
+// of the in-process loop: the same timeseries.csv and analysis.csv, byte for byte.
+TEST(MonitorCore, RebuildsTheInProcessRunFolderFromTheTopics) {
+  auto s = test::short_case1(0.6);
+  s.disturbances.d_q = {5.0, 2.0, 0.0};
+  const auto law = control::LawKind::ECAL;
+  const fs::path ref_dir = temp_dir("ref"), mon_dir = temp_dir("mon");
+  sim::RunOptions ro;
+  ro.out_dir = ref_dir;
+  const auto ref = sim::run(s, law, ro);
+  ASSERT_TRUE(ref.complete);
+
+  // The distributed loop, message by message (as the services produce them).
+  const auto arm = test::arm_of(s);
+  svc::ControllerConfig cc;
+  cc.law = law;
+  cc.gains = s.gains;
+  cc.theta0 = s.theta_hat0;
+  cc.period = s.control_period;
+  svc::ControllerCore ctl(arm, cc);
+  ctl.set_table(test::table_of(s, svc::table_id_for(s)));
+  experiment::PlantPolicy pol;
+  pol.torque_limit.resize(0);  // the experiment default: no clamp (the in-process loop has none)
+  svc::PlantCore plant(arm, s.plant_config(), pol, s.control_period);
+  std::vector<dds::PlantTruthMsg> truths;
+  std::vector<dds::ParamEstimateMsg> ests;
+  std::vector<dds::TorqueCommandMsg> applieds;
+  dds::TorqueCommandMsg c;
+  dds::ParamEstimateMsg e;
+  for (int k = 0; k < s.steps(); ++k) {
+    const Measurement& m = plant.measure();
+    dds::PlantTruthMsg t;
+    t.seq = static_cast<std::uint64_t>(k);
+    t.t = m.t;
+    t.theta = plant.plant().theta_true();
+    t.q = plant.plant().q();
+    t.qd = plant.plant().qd();
+    truths.push_back(t);
+    dds::JointStateMsg st;
+    st.seq = t.seq;
+    st.plant_time = m.t;
+    st.q = m.xp;
+    st.qd = m.xv;
+    ctl.answer(st, c, e);
+    ests.push_back(e);
+    plant.offer_lockstep(c, {}, {});
+    const auto& a = plant.apply_and_advance();
+    dds::TorqueCommandMsg ap;
+    ap.seq = t.seq;
+    ap.state_seq = a.state_seq;
+    ap.tau = a.tau;
+    ap.law = std::string(svc::to_string(a.kind));
+    applieds.push_back(ap);
+  }
+
+  svc::MonitorConfig mc;
+  mc.scenario = s;
+  mc.law = law;
+  mc.out_dir = mon_dir;
+  svc::MonitorCore mon(mc);
+  // Estimates run ahead, the applied torque lags: each topic in its own order.
+  std::size_t it = 0, ie = 0, ia = 0;
+  std::mt19937 rng(3);
+  while (it < truths.size() || ie < ests.size() || ia < applieds.size()) {
+    switch (rng() % 3) {
+      case 0: if (it < truths.size()) mon.on_truth(truths[it++]); break;
+      case 1: if (ie < ests.size()) mon.on_estimate(ests[ie++]); break;
+      default:
+        if (ia < applieds.size() && (ia + 5 < it || it == truths.size())) mon.on_applied(applieds[ia++]);
+        break;
+    }
+    mon.process();
+  }
+  mon.process(true, truths.size());
+  EXPECT_EQ(mon.rows(), static_cast<std::uint64_t>(s.steps()));
+  mon.finish(true, "");
+  EXPECT_EQ(first_difference(slurp(mon_dir / "timeseries.csv"), slurp(ref_dir / "timeseries.csv")), "");
+  EXPECT_EQ(first_difference(slurp(mon_dir / "analysis.csv"), slurp(ref_dir / "analysis.csv")), "");
+  EXPECT_TRUE(fs::exists(mon_dir / "summary.json"));
+  EXPECT_TRUE(fs::exists(mon_dir / "network.json"));
+  EXPECT_TRUE(fs::exists(mon_dir / "scenario.yaml"));
+  fs::remove_all(ref_dir);
+  fs::remove_all(mon_dir);
+}
+
+TEST(MonitorCore, AlarmsOnOutagesRestartsLossAndSafeHold) {
+  svc::MonitorConfig mc;
+  mc.scenario = test::short_case1(0.1);
+  mc.law = control::LawKind::DCAL;
+  svc::MonitorCore mon(mc);
+  dds::HeartbeatMsg hb;
+  hb.service = "controller";
+  hb.pid = 10;
+  hb.state = dds::ServiceState::Running;
+  hb.detail = R"({"deadline_misses":0,"dds_deadline_missed":0})";
+  mon.on_heartbeat(hb, 0.0);
+  mon.on_heartbeat(hb, 0.25);
+  EXPECT_EQ(mon.alarms(), 0u);
+  mon.check_heartbeats(1.0);
+  EXPECT_EQ(mon.alarms(), 0u) << "0.75 s < the 1 s lease";
+  mon.check_heartbeats(1.5);
+  EXPECT_EQ(mon.alarms(), svc::kAlarmOutage);
+  hb.pid = 11;  // restarted
+  hb.detail = R"({"deadline_misses":2,"dds_deadline_missed":0})";
+  mon.on_heartbeat(hb, 2.0);
+  EXPECT_TRUE(mon.alarms() & svc::kAlarmDeadline);
+  const auto net = mon.network_json();
+  EXPECT_EQ(net["heartbeats"]["controller"]["restarts"], 1);
+  EXPECT_EQ(net["heartbeats"]["controller"]["gaps_over_threshold"], 1);
+  EXPECT_EQ(net["deadline_misses"]["controller"], 2);
+
+  dds::LinkStatsMsg ls;
+  ls.link = "state";
+  ls.delivered = 990;
+  ls.lost = 5;  // below link_loss_min
+  mon.on_link_stats(ls);
+  EXPECT_FALSE(mon.alarms() & svc::kAlarmLinkLoss);
+  ls.lost = 50;
+  mon.on_link_stats(ls);
+  EXPECT_TRUE(mon.alarms() & svc::kAlarmLinkLoss);
+
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    mon.on_truth(truth(k));
+    mon.on_estimate(estimate(0));
+    mon.on_applied(applied(k, k == 2 ? "safe_hold" : "cmd"));
+  }
+  mon.on_estimate(estimate(5));
+  mon.process();
+  EXPECT_TRUE(mon.alarms() & svc::kAlarmSafeHold);
+  EXPECT_EQ(mon.network_json()["safe_hold"]["periods"], 1);
+}
+
+}  // namespace
+}  // namespace dcalnet
