@@ -50,7 +50,7 @@ std::string to_string(FixedTheta f);  ///< "initial_true" | "final_true" | "expl
 
 inline constexpr int kScaraJoints = 2;  ///< n of the SCARA (the only arm scenarios describe so far)
 inline constexpr int kScaraParams = 3;  ///< r of the SCARA
-inline constexpr long kMaxSteps = 2'000'000;  ///< bounds the DCAL table (≈1 kB a row)
+inline constexpr long kMaxSteps = 1'000'000;  ///< bounds the DCAL table (≈1 kB a row: ≤ 1 GB)
 inline constexpr double kMaxRecordPeriod = 10e-3;  ///< figures need ≥ 100 rows a second
 
 struct Scenario {

@@ -233,6 +233,8 @@ nlohmann::json Recorder::finish(const nlohmann::json& extra, bool complete) {
   j["stop_reason"] = stop_reason_;
   j["stopped_at"] = stopped_early_ ? nlohmann::json(stopped_at_) : nlohmann::json(nullptr);
   j["samples"] = m.samples;
+  j["steps"] = m.samples;            // callers that time the run override these two via `extra`
+  j["wall_s"] = nlohmann::json(nullptr);
   j["rows"] = rows_;
   j["t_first"] = m.t_first;
   j["t_last"] = m.t_last;

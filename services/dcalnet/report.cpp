@@ -231,11 +231,14 @@ void case_iii(const Study& st, std::vector<Claim>& out) {
            : fmt::format("In this simulation the state stays bounded for the whole {:.0f} s: max |e| "
                          "over the last 4 s ECAL {} vs DCAL {} rad. What grows is the control effort: "
                          "RMS τ over the last 4 s ECAL {} vs DCAL {} N·m (max |τ| ECAL {} N·m), carried "
-                         "by the drifting Θ̂ times the disturbed regressor. The plant has no torque "
-                         "limit; a real direct-drive motor would saturate long before.",
+                         "by the drifting Θ̂ times the disturbed regressor, and the arm vibrates at the "
+                         "disturbance frequencies (RMS e_v ≈ q̇ in the hold, last 4 s: ECAL {} vs DCAL "
+                         "{} rad/s). The plant has no torque limit; a real direct-drive motor would "
+                         "saturate long before.",
                          T, vec3(e.metrics.max_abs_e_last), vec3(d.metrics.max_abs_e_last),
                          vec3(e.metrics.rms_tau_last), vec3(d.metrics.rms_tau_last),
-                         vec3(e.metrics.max_abs_tau))});
+                         vec3(e.metrics.max_abs_tau), vec3(e.metrics.rms_ev_last),
+                         vec3(d.metrics.rms_ev_last))});
   const double d_change = d.summary["drift_last_window"].value("change", 0.0);
   const double d_after = (at(d, T).theta_hat - at(d, 1.5).theta_hat).norm();
   out.push_back(
@@ -264,6 +267,7 @@ void theorem_1(const Study& st, std::vector<Claim>& out) {
   double worst_above_floor = 0.0, worst_excess = 0.0, t_floor = -1.0;
   for (const auto& p : r.trace) {
     const double bound = V0 * std::exp(-g * p.t);
+    if (p.t <= 0.0) continue;  // V(0)/V(0) = 1 says nothing
     if (bound > 10.0 * eps) worst_above_floor = std::max(worst_above_floor, p.v.v24 / bound);
     else if (t_floor < 0) t_floor = p.t;
     worst_excess = std::max(worst_excess, p.v.v24 - bound);
@@ -297,7 +301,7 @@ void theorem_1(const Study& st, std::vector<Claim>& out) {
        verdict(worst_above_floor <= 1.0 && rate >= g),
        fmt::format("ECCL, constant load, no Coulomb friction, e(0) ≠ 0: V(0) = {}, λ_m = {}, λ_M = "
                    "{}, γ = {} /s. While the bound is above 10× the sampling floor ε = {} (ZOH at "
-                   "{} ms), max V/(V(0)e^{{−γt}}) = {}; the decay rate seen until V < 1e3 ε is {} /s "
+                   "{} ms), max over t > 0 of V/(V(0)e^{{−γt}}) = {}; the decay rate seen until V < 1e3 ε is {} /s "
                    "(≥ γ). V then settles at the floor (largest V − bound {}, from t ≈ {} s): the "
                    "bound is a continuous-time result.{}",
                    g3(V0), g3(r.inertia.lambda_m), g3(r.inertia.lambda_M), g3(g), g3(eps),
@@ -314,7 +318,8 @@ void theorem_3(const Study& st, std::vector<Claim>& out) {
   const auto b1 = analysis::inertia_bounds(*arm, {arm->theta(sc.payload.mass)});
   const double lp = sc.gains.lambda_p, sv = sc.gains.sigma_v;
   out.push_back(
-      {"Theorem 3", "Q11 of (59) (λ_p λ_M) versus (61) (λ_p² λ_M)", "holds",
+      {"Theorem 3",
+       "(derivation, no simulation) Q11 carries λ_p λ_M as in (59), not λ_p² λ_M as in (61)", "holds",
        fmt::format("(59) is right. (54) bounds −e_vᵀΔW by e_vᵀ(λ_p M + b1 I)e_v + …, with λ_p to the "
                    "first power (it comes from λ_p M(λ_p e − e_v) in t1 of (B.9)–(B.10)); added to "
                    "−σ_v|e_v|² of (58) it leaves −[σ_v − λ_p λ_M − b1]|e_v|². (61)'s λ_p² is a "
