@@ -22,7 +22,7 @@
 //   discovery_timeout_s: 20
 //   controller: {hold_periods: 5, damping: 5.0, state_deadline_s: 0.005}
 //   plant: {torque_limit: [], max_command_age_steps: 20, safe_hold_after: 50,   ([] = no clamp)
-//           safe_hold_damping: 20.0, lockstep_timeout_s: 0.5}
+//           safe_hold_damping: 20.0, lockstep_timeout_s: 5.0}
 //   processes:                        (a map by service name; absent services take the defaults)
 //     planner: {backend: fastdds, host: local, enabled: true, restart: false, max_restarts: 3,
 //               extra_args: []}
@@ -90,7 +90,11 @@ struct PlantPolicy {
   int max_command_age_steps = 20;   ///< older commands are stale: rejected, counted
   int safe_hold_after = 50;      ///< periods without a valid command → safe hold (damping)
   double safe_hold_damping = 20.0;  ///< τ = −safe_hold_damping·q̇ in safe hold [N·m·s/rad]
-  double lockstep_timeout_s = 0.5;  ///< lockstep: wait this long for command k, then declare it lost
+  /// Lockstep: wait this long for command k, then declare it lost. Generous on purpose: lockstep
+  /// trades wall time for determinism, emulated losses never wait (the plant knows their fate),
+  /// so this fires only on a real delay — and a Fast DDS reliable repair at start-up was seen
+  /// to take over 0.5 s here, which turned a bit-exact run into a different one.
+  double lockstep_timeout_s = 5.0;
 };
 
 struct Experiment {

@@ -58,11 +58,8 @@ const nlohmann::json* find_process(const nlohmann::json& launcher, const std::st
 // double crosses DDS as its IEEE-754 bits (CDR), the planner builds the same table with the same
 // code, and timeseries.csv prints %.17g (round-trip exact), so the files must be identical — no
 // tolerance at all: any difference means the distributed path computed something else.
-// Case ii with d_p, d_v, d_q disturbances: on Cyclone the whole 20 s (payload ramp 4–8 s, the
-// loaded arm after); with Fast DDS in the loop the first 5 s (every disturbance, the first move/
-// dwell cycle and the start of the ramp) to keep the suite's budget: a Fast DDS lockstep run
-// currently pauses ~3 s every 500 steps (see the report), and the 15 s more would only repeat
-// the same per-step path.
+// Case ii, the whole 20 s: d_p, d_v, d_q disturbances, the payload ramp 4–8 s, the loaded arm
+// after (about 10 s of wall time per run here).
 struct LockstepCase {
   const char* name;
   const char* law;
@@ -112,16 +109,16 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         LockstepCase{"cyclone_ecal", "ecal", "cyclone", "", 200, 0.0},
         LockstepCase{"cyclone_dcal", "dcal", "cyclone", "", 202, 0.0},
-        LockstepCase{"fastdds_ecal", "ecal", "fastdds", "", 204, 5.0},
-        LockstepCase{"fastdds_dcal", "dcal", "fastdds", "", 206, 5.0},
+        LockstepCase{"fastdds_ecal", "ecal", "fastdds", "", 204, 0.0},
+        LockstepCase{"fastdds_dcal", "dcal", "fastdds", "", 206, 0.0},
         // Planner and plant on Fast DDS, controller and monitor on Cyclone: the table and both
         // directions of the control loop cross vendors.
         LockstepCase{"mixed_ecal", "ecal", "cyclone",
                      "processes: {planner: {backend: fastdds}, plant: {backend: fastdds}, "
-                     "controller: {backend: cyclone}}\n", 208, 5.0},
+                     "controller: {backend: cyclone}}\n", 208, 0.0},
         LockstepCase{"mixed_dcal", "dcal", "cyclone",
                      "processes: {planner: {backend: fastdds}, plant: {backend: fastdds}, "
-                     "controller: {backend: cyclone}}\n", 210, 5.0}),
+                     "controller: {backend: cyclone}}\n", 210, 0.0}),
     [](const auto& p) { return std::string(p.param.name); });
 
 // ---------------------------------------------------------------------------------------------
