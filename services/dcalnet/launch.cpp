@@ -78,8 +78,8 @@ void register_launch(CLI::App& root, Registry& reg) {
   sub->add_flag("--no-figures", a->no_figures, "do not draw the PNG figures");
   sub->add_flag("--no-progress", a->no_progress, "no progress line");
   sub->footer(
-      "Exit code 0 completed, 1 a process failed without recovery or the run aborted, 2 bad "
-      "input, 130 interrupted. The run folder gets experiment.yaml (resolved), logs/<service>.log, "
+      "Exit code 0 completed, 1 a process failed without recovery or the run aborted or stopped "
+      "early, 2 bad input, 3 the run diverged, 130 interrupted. The run folder gets experiment.yaml (resolved), logs/<service>.log, "
       "the monitor's timeseries.csv/summary.json/scenario.yaml/network.json, figures and "
       "launcher.json.");
   reg.push_back({sub, [a] { return run(*a); }});

@@ -115,7 +115,7 @@ class Run {
   int execute();
 
  private:
-  enum class Outcome { Completed, Failed, Aborted, Interrupted };
+  enum class Outcome { Completed, Failed, Aborted, Interrupted, Diverged };
 
   // --- DDS ---
   void open_dds();
@@ -619,7 +619,29 @@ int Run::execute() {
     outcome_ = Outcome::Failed;
     reason_ = "a process failed without recovery (see processes in launcher.json)";
   }
-  if (*outcome_ == Outcome::Completed && o_.figures && fs::exists(out_ / "timeseries.csv")) {
+  // "Done" is not "ran the whole scenario": the monitor's summary says whether the run was
+  // complete and stayed bounded (a diverged run is a result, like `dcalnet sim`'s exit 3).
+  if (*outcome_ == Outcome::Completed) {
+    const json summary = [&] {
+      std::ifstream in(out_ / "summary.json");
+      return in ? json::parse(in, nullptr, false) : json();
+    }();
+    if (!summary.is_object()) {
+      outcome_ = Outcome::Failed;
+      reason_ = "the monitor wrote no readable summary.json";
+    } else if (!summary.value("bounded", true)) {
+      outcome_ = Outcome::Diverged;
+      reason_ = "the run diverged at t = " + std::to_string(summary.value("stopped_at", -1.0)) +
+                " s: " + summary.value("unbounded_reason", std::string("?"));
+    } else if (!summary.value("complete", true)) {
+      outcome_ = Outcome::Failed;
+      reason_ = "the run stopped early at t = " + std::to_string(summary.value("stopped_at", -1.0)) +
+                " s: " + summary.value("stop_reason", std::string("?"));
+    }
+    if (*outcome_ != Outcome::Completed) note("summary", "monitor", reason_);
+  }
+  const bool figures = *outcome_ == Outcome::Completed || *outcome_ == Outcome::Diverged;
+  if (figures && o_.figures && fs::exists(out_ / "timeseries.csv")) {
     try {
       o_.figures(out_, e_);
     } catch (const std::exception& err) {
@@ -628,16 +650,17 @@ int Run::execute() {
   }
   const int code = *outcome_ == Outcome::Completed     ? kExitCompleted
                    : *outcome_ == Outcome::Interrupted ? kExitInterrupted
+                   : *outcome_ == Outcome::Diverged    ? kExitDiverged
                                                        : kExitFailed;
   write_launcher_json(code);
-  const char* words[] = {"completed", "FAILED", "ABORTED", "interrupted"};
+  const char* words[] = {"completed", "FAILED", "ABORTED", "interrupted", "DIVERGED"};
   spdlog::info("launch: {} in {:.1f} s: {}{}", words[static_cast<int>(*outcome_)],
                seconds_since(t0_), out_.string(), reason_.empty() ? "" : " (" + reason_ + ")");
   return code;
 }
 
 void Run::write_launcher_json(int exit_code) {
-  const char* words[] = {"completed", "failed", "aborted", "interrupted"};
+  const char* words[] = {"completed", "failed", "aborted", "interrupted", "diverged"};
   json procs = json::array();
   for (const auto& r : sup_.records()) {
     const auto* p = e_.process(r.name);

@@ -14,7 +14,8 @@
 //      at once);
 //   6. completes the run folder: figures (a hook: the CLI draws them), launcher.json, and removes
 //      Fast DDS /dev/shm segments its children left behind.
-// Exit code: 0 completed, 1 a process failed without recovery (or the run aborted), 2 bad input,
+// Exit code: 0 completed, 1 a process failed without recovery, the run aborted or stopped early,
+// 2 bad input, 3 the run diverged (the monitor's summary says bounded = false; as `dcalnet sim`),
 // 130 interrupted.
 #include <filesystem>
 #include <functional>
@@ -28,6 +29,7 @@ namespace dcalnet::launcher {
 inline constexpr int kExitCompleted = 0;
 inline constexpr int kExitFailed = 1;
 inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitDiverged = 3;
 inline constexpr int kExitInterrupted = 130;
 
 struct LaunchOptions {

@@ -19,6 +19,13 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
+KeepOnFailure::~KeepOnFailure() {
+  if (!::testing::Test::HasFailure()) {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+}
+
 void write_file(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
   std::ofstream f(p);

@@ -21,8 +21,19 @@ namespace fs = std::filesystem;
 
 fs::path bin_dir();     ///< <build>/bin
 fs::path source_dir();  ///< the source tree
-/// A fresh folder for this test under <build>/test-runs/ (kept afterwards for inspection).
+/// A fresh folder for this test under <build>/test-runs/.
 fs::path fresh_dir(const std::string& name);
+/// Removes the folder when the test passed; a failed test's run folders stay for inspection.
+class KeepOnFailure {
+ public:
+  explicit KeepOnFailure(fs::path dir) : dir_(std::move(dir)) {}
+  ~KeepOnFailure();
+  KeepOnFailure(const KeepOnFailure&) = delete;
+  KeepOnFailure& operator=(const KeepOnFailure&) = delete;
+
+ private:
+  fs::path dir_;
+};
 
 void write_file(const fs::path& p, const std::string& text);
 std::string read_file(const fs::path& p);

@@ -1,7 +1,7 @@
 // System tests (label `system`): `dcalnet launch` runs planner, controller, plant and monitor as
 // separate processes over DDS on loopback. Each test has DDS domains of its own (200..231) so that
 // tests, and other runs on the host, cannot cross-talk; ctest runs them serially (RUN_SERIAL).
-// Every run folder stays in <build>/test-runs/<test>/ for inspection.
+// A failed test's run folders stay in <build>/test-runs/<test>/ for inspection.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -75,6 +75,7 @@ class Lockstep : public ::testing::TestWithParam<LockstepCase> {};
 TEST_P(Lockstep, ReproducesTheInProcessRunOfCase2) {
   const auto& c = GetParam();
   const fs::path dir = fresh_dir(std::string("lockstep-") + c.name);
+  const KeepOnFailure keep(dir);
   scenario::Scenario s;
   const fs::path scen = write_scenario(dir, "case2", c.duration, &s);
   const auto law = *control::law_from_string(c.law);
@@ -143,6 +144,7 @@ class Realtime : public ::testing::TestWithParam<RealtimeCase> {};
 TEST_P(Realtime, RunCompletesWithinTheInProcessEnvelope) {
   const auto& c = GetParam();
   const fs::path dir = fresh_dir(std::string("realtime-") + c.name);
+  const KeepOnFailure keep(dir);
   scenario::Scenario s;
   const fs::path scen = write_scenario(dir, "case2", 10.0, &s);
   const auto ref = in_process(s, control::LawKind::DCAL, dir / "in-process");
@@ -195,6 +197,7 @@ INSTANTIATE_TEST_SUITE_P(Vendors, Realtime,
 // the loop resumes.
 TEST(Faults, ControllerKilledMidRunIsRestartedAndTheLoopResumes) {
   const fs::path dir = fresh_dir("fault-controller-killed");
+  const KeepOnFailure keep(dir);
   scenario::Scenario s;
   const fs::path scen = write_scenario(dir, "case2", 10.0, &s);
   const auto ref = in_process(s, control::LawKind::DCAL, dir / "in-process");
@@ -278,9 +281,10 @@ TEST(Faults, ControllerKilledMidRunIsRestartedAndTheLoopResumes) {
 // A process that fails without a restart policy fails the run: non-zero exit, everything stopped.
 TEST(Faults, CrashWithoutRestartFailsTheRunAndStopsTheRest) {
   const fs::path dir = fresh_dir("fault-no-restart");
+  const KeepOnFailure keep(dir);
   const fs::path scen = write_scenario(dir, "case2", 30.0);
   const fs::path exp = write_experiment(
-      dir, {"fault-no-restart", scen, "dcal", "realtime", "cyclone", 218, ""});
+      dir, {"fault-no-restart", scen, "dcal", "lockstep", "cyclone", 218, ""});
   const fs::path run = dir / "run";
   Launch l(exp, run, {"--timeout", "120"});
   ASSERT_TRUE(l.wait_for_log("Ready after", 60s)) << diagnostics(l, run);
@@ -306,10 +310,12 @@ TEST(Faults, CrashWithoutRestartFailsTheRunAndStopsTheRest) {
 // No orphans: whatever happens to the launcher, its children go with it (checked by PID).
 TEST(NoOrphans, SigintStopsEveryProcessCleanly) {
   const fs::path dir = fresh_dir("orphans-sigint");
+  const KeepOnFailure keep(dir);
   const fs::path scen = write_scenario(dir, "case2", 60.0);
-  // Fast DDS: the vendor that can leave /dev/shm segments behind.
+  // Fast DDS: the vendor that can leave /dev/shm segments behind. Lockstep: 60 s of plant time is
+  // about half a minute of wall time, and its progress does not depend on the machine's latency.
   const fs::path exp =
-      write_experiment(dir, {"orphans-sigint", scen, "dcal", "realtime", "fastdds", 226, ""});
+      write_experiment(dir, {"orphans-sigint", scen, "dcal", "lockstep", "fastdds", 226, ""});
   const auto shm_before = launcher::fastdds_shm_entries();
   const fs::path run = dir / "run";
   Launch l(exp, run, {"--timeout", "120"});
@@ -340,9 +346,10 @@ TEST(NoOrphans, SigintStopsEveryProcessCleanly) {
 
 TEST(NoOrphans, ChildrenDieWithASigkilledLauncher) {
   const fs::path dir = fresh_dir("orphans-sigkill");
+  const KeepOnFailure keep(dir);
   const fs::path scen = write_scenario(dir, "case2", 60.0);
   const fs::path exp =
-      write_experiment(dir, {"orphans-sigkill", scen, "dcal", "realtime", "cyclone", 228, ""});
+      write_experiment(dir, {"orphans-sigkill", scen, "dcal", "lockstep", "cyclone", 228, ""});
   const auto shm_before = launcher::fastdds_shm_entries();
   const fs::path run = dir / "run";
   Launch l(exp, run, {"--timeout", "120"});
