@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # deploy/test.sh — sets up, builds (warnings as errors) and passes the whole test suite.
 #   ./deploy/test.sh            release build in build/, all tests (DDS tests under netguard)
-#   DCALNET_SANITIZE=1 ./deploy/test.sh   ASan+UBSan build in build-asan/, unit tests only
+#   DCALNET_SANITIZE=1 ./deploy/test.sh   ASan+UBSan build (-O2 -g: the section-4 runs are
+#                                         ~10x slower at -O0) in build-asan/, unit tests only
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$top"
@@ -11,7 +12,7 @@ cd "$top"
 jobs="${DCALNET_JOBS:-$(nproc)}"
 if [ "${DCALNET_SANITIZE:-0}" = 1 ]; then
   bdir="${DCALNET_BUILD_DIR:-build-asan}"
-  cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DDCALNET_WERROR=ON -DDCALNET_SANITIZE=ON \
+  cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDCALNET_WERROR=ON -DDCALNET_SANITIZE=ON \
         -DDCALNET_BUILD_DDS=OFF -DDCALNET_BUILD_BENCH=OFF
   cmake --build "$bdir" -j "$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
