@@ -12,7 +12,9 @@ cd "$top"
 jobs="${DCALNET_JOBS:-$(nproc)}"
 if [ "${DCALNET_SANITIZE:-0}" = 1 ]; then
   bdir="${DCALNET_BUILD_DIR:-build-asan}"
-  cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDCALNET_WERROR=ON -DDCALNET_SANITIZE=ON \
+  # Warnings are errors in the release build above; GCC 12's instrumented -O2 code raises spurious
+  # -Wmaybe-uninitialized/-Wstringop-* warnings, so the sanitizer build does not add -Werror.
+  cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDCALNET_WERROR=OFF -DDCALNET_SANITIZE=ON \
         -DDCALNET_BUILD_DDS=OFF -DDCALNET_BUILD_BENCH=OFF
   cmake --build "$bdir" -j "$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
