@@ -20,6 +20,7 @@ struct LaunchArgs {
   std::string mode;
   std::string dds;
   std::string bin_dir;
+  int control_domain = -1, telemetry_domain = -1;
   std::string service_log_level = "info";
   double stall_timeout = 60.0;
   double timeout = 0.0;
@@ -35,6 +36,8 @@ int run(const LaunchArgs& a) {
   if (!a.mode.empty()) o.mode = experiment::mode_from_string(a.mode);
   if (!a.dds.empty()) o.dds = a.dds;
   o.bin_dir = a.bin_dir;
+  if (a.control_domain >= 0) o.control_domain = a.control_domain;
+  if (a.telemetry_domain >= 0) o.telemetry_domain = a.telemetry_domain;
   o.service_log_level = a.service_log_level;
   o.stall_timeout_s = a.stall_timeout;
   o.timeout_s = a.timeout;
@@ -65,6 +68,11 @@ void register_launch(CLI::App& root, Registry& reg) {
       ->check(CLI::IsMember({"realtime", "lockstep"}));
   sub->add_option("--dds", a->dds, "put every process on this backend, overrides the file")
       ->check(CLI::IsMember({"cyclone", "fastdds"}));
+  sub->add_option("--control-domain", a->control_domain,
+                  "DDS domain of the control loop, overrides the file (two runs at once need two)")
+      ->check(CLI::Range(0, experiment::kMaxDomainId));
+  sub->add_option("--telemetry-domain", a->telemetry_domain, "DDS telemetry domain, overrides the file")
+      ->check(CLI::Range(0, experiment::kMaxDomainId));
   sub->add_option("--bin-dir", a->bin_dir, "where dcalnet-<service> are (default: beside dcalnet)");
   sub->add_option("--service-log-level", a->service_log_level, "--log-level of every service")
       ->capture_default_str();

@@ -742,6 +742,8 @@ experiment::Experiment resolve(const LaunchOptions& o) {
   experiment::Experiment e = experiment::load_experiment(o.experiment_file);
   if (o.mode) e.mode = *o.mode;
   if (o.dds) experiment::set_backend_all(e, *o.dds);
+  if (o.control_domain) e.control_domain = *o.control_domain;
+  if (o.telemetry_domain) e.telemetry_domain = *o.telemetry_domain;
   experiment::validate(e);
   return e;
 }

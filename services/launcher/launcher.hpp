@@ -37,6 +37,7 @@ struct LaunchOptions {
   std::filesystem::path out;                ///< "" = runs/<name>-<timestamp>
   std::optional<experiment::Mode> mode;     ///< --mode
   std::optional<std::string> dds;           ///< --dds: every process on this backend
+  std::optional<int> control_domain, telemetry_domain;  ///< --control-domain, --telemetry-domain
   std::filesystem::path bin_dir;            ///< where dcalnet-<service> are ("" = beside this exe)
   std::string service_log_level = "info";   ///< --log-level passed to every service
   double stall_timeout_s = 60.0;            ///< abort when plant time does not advance this long
