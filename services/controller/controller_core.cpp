@@ -26,6 +26,13 @@ ControllerCore::ControllerCore(std::shared_ptr<const model::ArmModel> arm, const
   m_.xv.setZero(n);
   tau_.setZero(n);
   xv_last_.setZero(n);
+  warm_e_.setZero(n);
+  warm_ed_.setZero(n);
+}
+
+void ControllerCore::warm_up(double seconds) {
+  if (started_ || !(seconds > 0.0)) return;
+  warmup_s_ = seconds;
 }
 
 void ControllerCore::set_table(trajectory::DcalTable table) {
@@ -84,7 +91,24 @@ ControllerCore::Answer ControllerCore::answer(const dds::JointStateMsg& s, dds::
   m_.xv = s.qd;
   const TableRow& row = row_for(s.seq);
   double dt = cfg_.period;
-  if (!started_) {
+  if (!started_ && warmup_s_ > 0.0) {
+    warm_e_ += m_.xp - row.xd;
+    warm_ed_ += m_.xv - row.vd;
+    warm_t_ += m_.t;
+    ++counters_.warmup_states;
+    const auto count = static_cast<double>(counters_.warmup_states);
+    if (count * cfg_.period < warmup_s_ - 0.5 * cfg_.period) {
+      fill_command(s.seq, control::to_string(cfg_.law), cmd);
+      cmd.tau.resize(0);
+      return Answer::WarmUp;
+    }
+    // Reset from the error estimated over the window, evaluated at this state's time.
+    Measurement m0 = m_;
+    m0.xp = row.xd + warm_e_ / count + (warm_ed_ / count) * (m_.t - warm_t_ / count);
+    law_->reset(m0, row, theta_start_);
+    started_ = true;
+    warmup_s_ = 0.0;
+  } else if (!started_) {
     law_->reset(m_, row, theta_start_);
     started_ = true;
   } else {

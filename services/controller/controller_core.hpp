@@ -29,6 +29,15 @@
 //   dt = elapsed periods.
 // Lockstep: no silence policy (virtual time); a state the link emulator dropped is answered by
 //   answer_dropped(): a command with EMPTY τ so the plant does not wait for a timeout.
+//
+// Restart (resume_from + warm_up): Θ̂ resumes from the last estimate, but the reference model
+//   x̂_v must start again, and reset() starts it from the measured error: x̂_v = ẋ_d − λ_p e_meas.
+//   With a measurement disturbance d_p that leaves x̂_v off by λ_p d_p(t_restart) for good (the
+//   reference model integrates open loop), and the loop settles at an error of about
+//   σ_vλ_p d_p / (σ_vλ_p + σ_p) (case ii: up to 0.45 rad). So a restarted controller first
+//   watches `warmup_s` of states (answering each with an empty command: the plant keeps holding),
+//   estimates the error as mean(e_meas) + mean(ė_meas)·(t − mean t), and resets from that. A
+//   window of whole periods of the sensor error cancels it (0.1 s: 10 Hz d_p, SCENARIOS.md).
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -63,6 +72,7 @@ struct ControllerCounters {
   std::uint64_t hold_periods = 0;     ///< silent periods answered with the held torque
   std::uint64_t damping_periods = 0;  ///< silent periods answered with damping only
   std::uint64_t silences = 0;         ///< silent episodes (≥ 1 period)
+  std::uint64_t warmup_states = 0;    ///< restart: states watched before controlling (empty answers)
 };
 
 class ControllerCore {
@@ -80,9 +90,12 @@ class ControllerCore {
   /// first state; ignored for the fixed laws, whose Θ never moves.
   void resume_from(const ParamVec& theta_hat, std::uint64_t estimate_seq);
   std::optional<std::uint64_t> resumed_from_seq() const { return resumed_seq_; }
+  /// Restart: watch `seconds` of states before the first torque (see above). Only before the first state.
+  void warm_up(double seconds);
 
-  enum class Answer { Command, Ignored, Invalid };
-  /// Answers a state. Fills cmd (except send_stamp_ns) and est when it returns Command.
+  enum class Answer { Command, WarmUp, Ignored, Invalid };
+  /// Answers a state. Fills cmd (except send_stamp_ns) and est when it returns Command; on WarmUp
+  /// cmd is an empty-τ answer (send it: the plant holds without waiting).
   /// Allocates nothing (cmd/est keep their capacity across calls).
   Answer answer(const dds::JointStateMsg& s, dds::TorqueCommandMsg& cmd, dds::ParamEstimateMsg& est);
   /// Lockstep: the emulator dropped state `seq`; fills an empty-τ command answering it.
@@ -113,6 +126,9 @@ class ControllerCore {
   std::uint64_t cmd_seq_ = 0;
   Measurement m_;
   Vec tau_, xv_last_;
+  double warmup_s_ = 0.0;              ///< > 0: warming up before the first torque
+  Vec warm_e_, warm_ed_;               ///< Σ e_meas, Σ ė_meas over the warm-up
+  double warm_t_ = 0.0;                ///< Σ t
   std::int64_t silence_period_ = 0;    ///< last silent period handled (0 = none)
   std::int64_t silence_deadlines_ = 0; ///< whole deadlines of the current silence counted
   ControllerCounters counters_;

@@ -39,7 +39,8 @@ nlohmann::json counters_json(const ControllerCore& c, std::uint64_t dds_deadline
                       {"deadline_misses", k.deadline_misses},
                       {"dds_deadline_missed", dds_deadline_missed},
                       {"hold_periods", k.hold_periods},    {"damping_periods", k.damping_periods},
-                      {"silences", k.silences},            {"network_lost", network_lost}};
+                      {"silences", k.silences},            {"network_lost", network_lost},
+                      {"warmup_states", k.warmup_states}};
   j["last_seq"] = c.last_seq() ? nlohmann::json(*c.last_seq()) : nlohmann::json(nullptr);
   j["resumed_from"] = c.resumed_from_seq() ? nlohmann::json(*c.resumed_from_seq()) : nlohmann::json(nullptr);
   return j;
@@ -144,6 +145,13 @@ int ControllerService::run() {
     auto answer = [&](const dds::JointStateMsg& st) {  // with m held
       if (finished && st.seq < steps) return;
       const auto a = core.answer(st, cmd, est);
+      if (a == ControllerCore::Answer::WarmUp) {  // restart: watching, the plant holds meanwhile
+        last_arrival_ns = dds::steady_now_ns();
+        cmd.send_stamp_ns = dds::wall_now_ns();
+        cmd_writer->write(cmd);
+        node.set_time(st.plant_time);
+        return;
+      }
       if (a != ControllerCore::Answer::Command) {
         if (a == ControllerCore::Answer::Invalid)
           spdlog::debug("state {} rejected (size or non-finite)", st.seq);
@@ -217,6 +225,12 @@ int ControllerService::run() {
     // A Start already present (transient-local) means the run is on: this is a late or restarted
     // controller, and the monitor's copy of the newest Θ̂ is where it resumes.
     node.sleep_for(200ms);
+    if (node.started()) {
+      std::lock_guard lk(m);
+      core.warm_up(faults_.resume_warmup_s);
+      spdlog::info("restart: the run is on; watching {} s of states before the first torque",
+                   faults_.resume_warmup_s);
+    }
     if (node.started() && control::is_adaptive(e_.law)) {
       node.wait_until([&] { std::lock_guard lk(m); return latest.has_value(); }, 1s);
       std::lock_guard lk(m);

@@ -27,6 +27,10 @@
 //   main loop runs the missing-state policy once a period; lockstep — the main loop waits for
 //   each state, answers it at once (delays in steps are the plant's to apply) and answers a state
 //   the emulator dropped with an empty command.
+// Restart: a controller that finds the run already started (Start is transient-local) resumes
+//   Θ̂ from the monitor's latest estimate and watches --resume-warmup seconds (default 0.1) of
+//   states before its first torque, so that its reference model does not start from a disturbed
+//   measurement (controller_core.hpp); meanwhile it answers with empty commands.
 // Fault injection (tests): --fail-after-states N exits abnormally (code 3) after N answers.
 #include <cstdint>
 
@@ -37,6 +41,7 @@ namespace dcalnet::svc {
 
 struct ControllerFaults {
   std::uint64_t fail_after_states = 0;  ///< 0 = never
+  double resume_warmup_s = 0.1;         ///< restart warm-up (see above); 0 = none
 };
 
 class ControllerService {

@@ -12,5 +12,8 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--fail-after-states", faults.fail_after_states,
                        "fault injection: exit abnormally (code 3) after answering N states");
+        app.add_option("--resume-warmup", faults.resume_warmup_s,
+                       "after a restart: seconds of states watched before the first torque")
+            ->check(CLI::Range(0.0, 10.0));
       });
 }

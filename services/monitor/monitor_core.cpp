@@ -200,12 +200,14 @@ MonitorCore::MonitorCore(const MonitorConfig& cfg)
 
 MonitorCore::~MonitorCore() = default;
 
-void MonitorCore::raise(std::uint32_t bit, const std::string& text) {
-  status_.alarm_text = text;
-  if (alarms_ & bit) return;
+void MonitorCore::raise(std::uint32_t bit, double t, const std::string& text, bool event) {
+  // Conditions (drift, instability, …) latch: their first occurrence is the news. Discrete
+  // events (a restart, a failure, a heartbeat gap) are news every time.
+  if ((alarms_ & bit) && !event) return;
   alarms_ |= bit;
   status_.alarms = alarms_;
-  alarm_log_.emplace_back(status_.t, text);
+  status_.alarm_text = text;
+  alarm_log_.emplace_back(t, text);
   status_due_ = true;  // a new alarm is published at once
 }
 
@@ -220,7 +222,7 @@ void MonitorCore::record(const AlignedRow& row) {
     ++safe_hold_rows_;
     if (!in_safe_hold_) ++safe_hold_episodes_;
     in_safe_hold_ = true;
-    raise(kAlarmSafeHold, "plant in safe hold at t = " + std::to_string(row.t) + " s");
+    if (!(alarms_ & kAlarmSafeHold)) raise(kAlarmSafeHold, row.t, "plant in safe hold at t = " + std::to_string(row.t) + " s");
   } else {
     in_safe_hold_ = false;
     if (row.applied == "hold") ++hold_rows_;
@@ -248,20 +250,20 @@ void MonitorCore::record(const AlignedRow& row) {
     stop_reason_ = std::string("diverged: ") + why;
     rec_.stop_early(row.t, stop_reason_, true);
     status_.t = row.t;
-    raise(kAlarmInstability, "t = " + std::to_string(row.t) + " s: " + stop_reason_);
+    raise(kAlarmInstability, row.t, "t = " + std::to_string(row.t) + " s: " + stop_reason_);
   }
   update_status(row);
 }
 
 void MonitorCore::update_status(const AlignedRow& row) {
   const double e_norm = smp_.e.norm();
-  if (e_norm > cfg_.thresholds.instability_e)
-    raise(kAlarmInstability, "t = " + std::to_string(row.t) + " s: |e| = " + std::to_string(e_norm) +
-                                 " rad > " + std::to_string(cfg_.thresholds.instability_e));
+  if (e_norm > cfg_.thresholds.instability_e && !(alarms_ & kAlarmInstability))
+    raise(kAlarmInstability, row.t, "t = " + std::to_string(row.t) + " s: |e| = " + std::to_string(e_norm) +
+                                        " rad > " + std::to_string(cfg_.thresholds.instability_e));
   const double drift = dwell_.max_drift();
-  if (drift > cfg_.thresholds.drift)
-    raise(kAlarmDrift, "t = " + std::to_string(row.t) + " s: Θ̂ drifted " + std::to_string(drift) +
-                           " over a dwell (> " + std::to_string(cfg_.thresholds.drift) + ")");
+  if (drift > cfg_.thresholds.drift && !(alarms_ & kAlarmDrift))
+    raise(kAlarmDrift, row.t, "t = " + std::to_string(row.t) + " s: Θ̂ drifted " + std::to_string(drift) +
+                                  " over a dwell (> " + std::to_string(cfg_.thresholds.drift) + ")");
   if (++since_status_ < static_cast<std::uint64_t>(std::max(1, cfg_.thresholds.status_every)) && !status_due_)
     return;
   since_status_ = 0;
@@ -299,7 +301,7 @@ void MonitorCore::on_link_stats(const dds::LinkStatsMsg& m) {
   const double total = static_cast<double>(m.delivered + m.lost);
   if (m.lost >= cfg_.thresholds.link_loss_min && total > 0.0 &&
       static_cast<double>(m.lost) / total > cfg_.thresholds.link_loss_fraction)
-    raise(kAlarmLinkLoss, "link " + m.link + " lost " + std::to_string(m.lost) + " of " +
+    raise(kAlarmLinkLoss, status_.t, "link " + m.link + " lost " + std::to_string(m.lost) + " of " +
                               std::to_string(m.delivered + m.lost));
 }
 
@@ -317,8 +319,8 @@ void MonitorCore::on_heartbeat(const dds::HeartbeatMsg& m, double wall_s) {
     }
     if (m.pid != v.pid) {
       ++v.restarts;
-      raise(kAlarmOutage, m.service + " restarted (pid " + std::to_string(v.pid) + " → " +
-                              std::to_string(m.pid) + ")");
+      raise(kAlarmOutage, status_.t, m.service + " restarted (pid " + std::to_string(v.pid) + " → " +
+                              std::to_string(m.pid) + ")", true);
     }
   }
   v.pid = m.pid;
@@ -326,7 +328,7 @@ void MonitorCore::on_heartbeat(const dds::HeartbeatMsg& m, double wall_s) {
   ++v.beats;
   if (m.state == dds::ServiceState::Failed && v.state != dds::ServiceState::Failed) {
     ++v.failed;
-    raise(kAlarmOutage, m.service + " failed: " + m.detail);
+    raise(kAlarmOutage, status_.t, m.service + " failed: " + m.detail, true);
   }
   v.state = m.state;
   v.detail = m.detail;
@@ -337,7 +339,7 @@ void MonitorCore::on_heartbeat(const dds::HeartbeatMsg& m, double wall_s) {
   if (m.service == "controller") {
     const auto misses = json_u64(v.counters, "deadline_misses") + json_u64(v.counters, "dds_deadline_missed");
     if (misses >= cfg_.thresholds.deadline_misses && cfg_.thresholds.deadline_misses > 0)
-      raise(kAlarmDeadline, "controller: " + std::to_string(misses) + " state deadline misses");
+      raise(kAlarmDeadline, status_.t, "controller: " + std::to_string(misses) + " state deadline misses");
   }
 }
 
@@ -347,7 +349,8 @@ void MonitorCore::check_heartbeats(double wall_s) {
     if (wall_s - v.last_s > cfg_.thresholds.heartbeat_gap_s) {
       v.in_gap = true;
       ++v.gaps;
-      raise(kAlarmOutage, "no heartbeat from " + name + " for " + std::to_string(wall_s - v.last_s) + " s");
+      raise(kAlarmOutage, status_.t, "no heartbeat from " + name + " for " + std::to_string(wall_s - v.last_s) + " s",
+            true);
     }
   }
 }

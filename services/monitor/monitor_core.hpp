@@ -167,7 +167,8 @@ class MonitorCore {
   nlohmann::json finish(bool complete, const std::string& reason, const nlohmann::json& extra = {});
 
  private:
-  void raise(std::uint32_t bit, const std::string& text);
+  /// Latches `bit`; the first time (every time for an `event`) logs (t, text) and makes a status due.
+  void raise(std::uint32_t bit, double t, const std::string& text, bool event = false);
   void record(const AlignedRow& row);
   void update_status(const AlignedRow& row);
 

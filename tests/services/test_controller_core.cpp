@@ -8,6 +8,7 @@
 #include "controller/controller_core.hpp"
 #include "malloc_counter.hpp"
 #include "plant/plant.hpp"
+#include "plant/plant_core.hpp"
 #include "service_fixtures.hpp"
 
 namespace dcalnet {
@@ -271,6 +272,104 @@ TEST(ControllerCore, AnsweringAllocatesNothing) {
     }
     EXPECT_EQ(test::malloc_count() - before, 0) << control::to_string(law);
   }
+}
+
+}  // namespace
+}  // namespace dcalnet
+
+namespace dcalnet {
+namespace {
+
+// A restarted controller under a measurement disturbance: resetting the reference model from one
+// disturbed measurement leaves x̂_v off by λ_p d_p for good; the warm-up estimate does not.
+// Closed loop in process (case ii shortened), controller lost from 3.0 s to 3.275 s, where
+// d_p = 0.5 sin(2π·10 t) is at its extreme (−0.5 rad).
+double rms_after_restart(double warmup_s) {
+  auto s = scenario::default_scenario();
+  s.duration = 8.0;
+  s.disturbances.d_p = {0.5, 10.0, 0.0};
+  s.disturbances.d_v = {1.0, 15.0, 0.0};
+  s.disturbances.d_q = {5.0, 2.0, 0.0};
+  const auto arm = test::arm_of(s);
+  const auto table = test::table_of(s);
+  auto cfg = config_of(s, LawKind::DCAL);
+  auto ctl = std::make_unique<svc::ControllerCore>(arm, cfg);
+  ctl->set_table(table);
+  experiment::PlantPolicy pol;
+  svc::PlantCore plant(arm, s.plant_config(), pol, s.control_period);
+  dds::TorqueCommandMsg c;
+  dds::ParamEstimateMsg e;
+  ParamVec last = s.theta_hat0;
+  std::uint64_t last_seq = 0;
+  double sum = 0.0;
+  int n = 0;
+  for (int k = 0; k < s.steps(); ++k) {
+    const Measurement& m = plant.measure();
+    if (m.t >= 3.0 && m.t < 3.275) {
+      ctl.reset();  // crashed
+    } else {
+      if (!ctl) {
+        ctl = std::make_unique<svc::ControllerCore>(arm, cfg);
+        ctl->set_table(table);
+        ctl->resume_from(last, last_seq);
+        ctl->warm_up(warmup_s);
+      }
+      const auto a = ctl->answer(state_msg(static_cast<std::uint64_t>(k), m), c, e);
+      if (a == svc::ControllerCore::Answer::Command) {
+        last = e.theta_hat;
+        last_seq = e.seq;
+      }
+      plant.offer_now(c);
+    }
+    plant.apply_and_advance();
+    if (m.t >= 6.0) {
+      sum += (plant.plant().q() - table.rows[static_cast<std::size_t>(k)].xd).squaredNorm();
+      ++n;
+    }
+  }
+  return std::sqrt(sum / n);
+}
+
+TEST(ControllerCore, RestartWarmUpKeepsTheSensorDisturbanceOutOfTheReferenceModel) {
+  const double without = rms_after_restart(0.0), with = rms_after_restart(0.1);
+  // Uninterrupted, this run tracks at |e| ≈ 0.015 rad RMS. Without the warm-up the offset
+  // λ_p·0.5 rad/s in x̂_v settles the error near 0.45 rad; with it the loop is back at the
+  // nominal level: 0.03 rad (2×) separates the two by an order of magnitude either way.
+  EXPECT_GT(without, 0.2);
+  EXPECT_LT(with, 0.03);
+}
+
+TEST(ControllerCore, WarmUpAnswersEmptyThenResetsFromTheWindowEstimate) {
+  const auto s = test::short_case1(0.1);
+  auto cfg = config_of(s, LawKind::DCAL);
+  svc::ControllerCore core(test::arm_of(s), cfg);
+  const auto table = test::table_of(s);
+  core.set_table(table);
+  core.warm_up(0.005);  // five states
+  dds::TorqueCommandMsg cmd;
+  dds::ParamEstimateMsg est;
+  Measurement m;
+  m.xv = Vec::Zero(2);
+  // A constant true error of 0.02 rad seen through an alternating ±0.1 rad sensor error.
+  for (std::uint64_t k = 10; k < 14; ++k) {
+    m.t = 1e-3 * static_cast<double>(k);
+    m.xp = table.rows[k].xd + Vec::Constant(2, 0.02 + (k % 2 ? 0.1 : -0.1));
+    ASSERT_EQ(core.answer(state_msg(k, m), cmd, est), svc::ControllerCore::Answer::WarmUp);
+    EXPECT_EQ(cmd.tau.size(), 0);
+    EXPECT_EQ(cmd.state_seq, k);
+  }
+  m.t = 0.014;
+  m.xp = table.rows[14].xd + Vec::Constant(2, 0.02 - 0.1);
+  ASSERT_EQ(core.answer(state_msg(14, m), cmd, est), svc::ControllerCore::Answer::Command);
+  EXPECT_EQ(core.counters().warmup_states, 5u);
+  // e over the window: 0.02 + (−0.1, +0.1, −0.1, +0.1, −0.1) → mean 0.0 (the sensor error
+  // averages to −0.02 over an odd count); ė = x_v − ẋ_d = −ẋ_d; the estimate is taken at t = 14 ms,
+  // 2 ms after the window's mean time: x̂_v = ẋ_d − λ_p (mean e + mean ė · 2 ms).
+  const double mean_e = 0.0;
+  double mean_vd = 0.0;
+  for (std::size_t k = 10; k <= 14; ++k) mean_vd += table.rows[k].vd[0] / 5.0;
+  const double e0 = mean_e - mean_vd * 0.002;
+  EXPECT_NEAR(core.law().xhat_v()[0], table.rows[14].vd[0] - s.gains.lambda_p * e0, 1e-12);
 }
 
 }  // namespace
