@@ -97,6 +97,18 @@ struct PlantPolicy {
   double lockstep_timeout_s = 5.0;
 };
 
+/// What the monitor raises alarms on (services/monitor/monitor_core.hpp, AdaptationStatusMsg bits).
+/// Not yet read from YAML: the defaults apply (a `monitor:` map would mirror these names).
+struct MonitorPolicy {
+  double drift = 0.5;                 ///< |ΔΘ̂| over one dwell [kg·m²] → drift alarm
+  double instability_e = 0.5;         ///< |e| [rad] → instability alarm (the cases track within ~0.05)
+  std::uint64_t deadline_misses = 1;  ///< controller state-deadline misses → deadline alarm (0 = off)
+  double link_loss_fraction = 0.01;   ///< lost/(delivered+lost) on a link … → link alarm
+  std::uint64_t link_loss_min = 10;   ///< … once at least this many were lost
+  double heartbeat_gap_s = 1.0;       ///< heartbeat silence → outage alarm (= the heartbeat lease)
+  int status_every = 100;             ///< rows between AdaptationStatus samples (0.1 s at 1 kHz)
+};
+
 struct Experiment {
   std::string name;
   std::string source_file;
@@ -118,6 +130,7 @@ struct Experiment {
   double discovery_timeout_s = 20.0;
   ControllerPolicy controller;
   PlantPolicy plant;
+  MonitorPolicy monitor;
   std::vector<ProcessSpec> processes;   ///< planner, controller, plant, monitor (+ telemetry)
 
   /// The process spec of a service (enabled or not), nullptr if absent.

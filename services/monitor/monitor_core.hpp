@@ -18,8 +18,9 @@
 //
 // Along the run (every status_every rows): V of the law's Lyapunov function ((24)/(46)/(56)/(67)),
 // |Θ̃|, the PE index λ_min(∫W_dᵀW_d) over pe_window (Recorder), and the dwell drift |ΔΘ̂| (analysis::
-// DwellDrift); alarms (latched bits, MonitorThresholds) on drift, instability, deadline misses,
-// lost links, service outages and safe hold.
+// DwellDrift); alarms (kAlarm* bits, thresholds from the experiment's monitor policy) on drift,
+// instability, deadline misses, lost links, service outages and safe hold. Conditions latch (the
+// first occurrence is logged); restarts, failures and heartbeat gaps are logged every time.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -33,6 +34,7 @@
 #include "analysis/drift.hpp"
 #include "control/control_law.hpp"
 #include "dds/messages.hpp"
+#include "experiment/experiment.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/recorder.hpp"
 #include "trajectory/trajectory.hpp"
@@ -49,17 +51,8 @@ enum Alarm : std::uint32_t {
   kAlarmSafeHold = 1u << 5,     ///< the plant entered its safe hold
 };
 
-/// Alarm thresholds (defaults; see kAlarm*). When the experiment carries monitor thresholds
-/// they replace these.
-struct MonitorThresholds {
-  double drift = 0.5;                 ///< |ΔΘ̂| over one dwell [kg·m²]
-  double instability_e = 0.5;         ///< |e| [rad] (the cases track within ~0.05 rad)
-  std::uint64_t deadline_misses = 1;  ///< controller deadline misses (own check + DDS)
-  double link_loss_fraction = 0.01;   ///< lost / (delivered + lost) on any link …
-  std::uint64_t link_loss_min = 10;   ///< … once at least this many were lost
-  double heartbeat_gap_s = 1.0;       ///< = the heartbeat lease
-  int status_every = 100;             ///< rows between AdaptationStatus samples (0.1 s at 1 kHz)
-};
+/// Alarm thresholds: the experiment's monitor policy (its defaults: experiment.hpp).
+using MonitorThresholds = experiment::MonitorPolicy;
 
 struct AlignedRow {
   std::uint64_t seq = 0;

@@ -21,6 +21,7 @@ int MonitorService::run() {
   mc.scenario = s;
   mc.law = e_.law;
   mc.out_dir = o_.out;
+  mc.thresholds = e_.monitor;
   std::filesystem::create_directories(o_.out);
   MonitorCore core(mc);
 
