@@ -176,6 +176,7 @@ class LoopMonitor {
   void tick(std::uint64_t k);
   /// End of run at step k_end (exclusive): states whose answer could still have been applied
   /// (< k_end − late_after) are settled; the last late_after states' answers had no step left.
+  /// (The service first waits max_command_age_steps periods for answers still in flight.)
   void finish(std::uint64_t k_end);
 
   std::uint64_t answered() const { return answered_; }

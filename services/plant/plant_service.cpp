@@ -154,6 +154,7 @@ int PlantService::run() {
     const auto period_ns = static_cast<std::int64_t>(std::llround(period * 1e9));
     auto next_report = std::chrono::steady_clock::now() + 1s;
     const std::int64_t t0 = dds::steady_now_ns() + period_ns;
+    std::int64_t arrival_end = 0;
     std::uint64_t k = 0;
     for (; k < steps && !node.stop_requested(); ++k) {
       if (!lockstep) {
@@ -240,6 +241,11 @@ int PlantService::run() {
       }
     }
     const std::uint64_t done = k;
+    if (!lockstep && !node.stop_requested()) {
+      // Answers still in flight to the last states: counted (late), not applied — no step left.
+      node.sleep_for(std::chrono::nanoseconds(period_ns * policy.max_command_age_steps));
+      while (inbox.pop(c, &arrival_end)) loop.answer(c.state_seq, arrival_end, done);
+    }
     loop.finish(done);
     if (node.stop_requested()) {
       spdlog::info("stopped at step {} of {}", done, steps);
