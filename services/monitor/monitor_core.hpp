@@ -153,6 +153,8 @@ class MonitorCore {
   std::optional<std::uint64_t> plant_steps_done() const;
   std::uint64_t rows() const { return aligner_.counters().rows; }
   std::uint64_t next_seq() const { return aligner_.next_seq(); }
+  /// One past the newest seq any sample named: what process(true, horizon()) can still write.
+  std::uint64_t horizon() const { return aligner_.horizon(); }
   bool stopped_recording() const { return stopped_; }
 
   nlohmann::json network_json() const;

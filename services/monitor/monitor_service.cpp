@@ -111,9 +111,11 @@ int MonitorService::run() {
         break;
       }
       if (node.stop_requested()) {
+        // Stopped before the plant finished: every row any sample named is written, incomplete
+        // ones with what they have (counted in network.json "monitor").
         reason = "stopped";
         drain();
-        core.process();
+        core.process(true, core.horizon());
         break;
       }
       node.sleep_for(2ms);
@@ -125,7 +127,10 @@ int MonitorService::run() {
                             {"mode", experiment::to_string(e_.mode)},
                             {"experiment", e_.name},
                             {"steps_planned", s.steps()},
-                            {"plant_steps_done", target},
+                            {"plant_steps_done", plant_done ? nlohmann::json(target)
+                                                 : core.plant_steps_done() ? nlohmann::json(*core.plant_steps_done())
+                                                                           : nlohmann::json(nullptr)},
+                            {"plant_done", plant_done},
                             {"table_id", table_id_for(s)},
                             {"sample_lost_events", lost_events.load()},
                             {"mailbox_dropped", truths.dropped() + estimates.dropped() + applied.dropped()}};

@@ -4,6 +4,7 @@
 // table published on the same topic.
 #include <chrono>
 #include <mutex>
+#include <ostream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -22,6 +23,10 @@ struct Pair {
   dds::Backend writer, reader;
   int domain;
 };
+
+void PrintTo(const Pair& p, std::ostream* os) {
+  *os << dds::to_string(p.writer) << " -> " << dds::to_string(p.reader) << " (domain " << p.domain << ")";
+}
 
 class TableOverDds : public ::testing::TestWithParam<Pair> {};
 
