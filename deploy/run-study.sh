@@ -23,6 +23,12 @@ if "$bin/dcalnet" launch --help >/dev/null 2>&1; then
     name="$(basename "$exp" .yaml)"
     echo "== distributed: dcalnet launch $exp --out $out/$name"
     "$bin/dcalnet" launch "$exp" --out "$out/$name"
+    # Lockstep without impairment must reproduce the in-process run exactly.
+    if cmp -s "$out/$name/timeseries.csv" "$out/in-process/$name/timeseries.csv"; then
+      echo "$name: distributed timeseries.csv identical to in-process" | tee -a "$out/study.txt"
+    else
+      echo "$name: distributed timeseries.csv DIFFERS from in-process" | tee -a "$out/study.txt"
+    fi
   done
 fi
 echo "study written to $out (report: $out/in-process/report.md)"
