@@ -1,18 +1,21 @@
 # The DDS adapter.
-#   dcalnet_dds_api      vendor-free: QoS/transport YAML loaders, backend and event names, wire helpers
-#   dcalnet_dds_cyclone  Cyclone DDS 0.10 C API backend (backends/cyclone/)
-#   dcalnet_dds_fastdds  Fast DDS 2.9 backend (backends/fastdds/, engineer D), if present
-#   dcalnet_dds          dcalnet::dds — Participant::create dispatching to the backends
-# Each backend keeps its generated code and include directory on its own targets (ENVIRONMENT.md
-# pitfalls 2 and 3) and is linked PRIVATE, so no vendor header reaches a service.
+#   dcalnet_dds_api      vendor-free: QoS/transport YAML loaders, backend and event names, the
+#                        contract every driver gets (endpoint.cpp: dispatch, replay, exception
+#                        policy, matched-waits, malformed-sample skipping), the topic table
+#   dcalnet_dds_cyclone  Cyclone DDS 0.10 driver (backends/cyclone/)
+#   dcalnet_dds_fastdds  Fast DDS 2.9 driver (backends/fastdds/), if present
+#   dcalnet_dds          dcalnet::dds — Participant::create dispatching to the drivers
+# The message types themselves (structs, JSON, schemas, type registry) are dcalnet::msg (idl/).
+# Each driver keeps its generated code and include directory on its own targets and is linked
+# PRIVATE, so no vendor header reaches a service.
 
-add_library(dcalnet_dds_api STATIC names.cpp qos.cpp transport.cpp wire.cpp)
+add_library(dcalnet_dds_api STATIC names.cpp qos.cpp transport.cpp endpoint.cpp)
 add_library(dcalnet::dds_api ALIAS dcalnet_dds_api)
-target_link_libraries(dcalnet_dds_api PUBLIC dcalnet::core yaml-cpp spdlog::spdlog)
+target_link_libraries(dcalnet_dds_api PUBLIC dcalnet::core dcalnet::msg yaml-cpp spdlog::spdlog)
 dcalnet_set_warnings(dcalnet_dds_api)
 
-# OFF builds without the Fast DDS backend even when its folder exists (its factory is then a stub).
-option(DCALNET_DDS_FASTDDS "Build the Fast DDS backend if common/dds/backends/fastdds/ exists" ON)
+# OFF builds without the Fast DDS driver even when its folder exists (its factory is then a stub).
+option(DCALNET_DDS_FASTDDS "Build the Fast DDS driver if common/dds/backends/fastdds/ exists" ON)
 
 add_subdirectory(backends/cyclone)
 if(DCALNET_DDS_FASTDDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/backends/fastdds/CMakeLists.txt)
@@ -26,7 +29,7 @@ if(TARGET dcalnet_dds_fastdds)
   target_link_libraries(dcalnet_dds PRIVATE dcalnet_dds_fastdds)
   target_compile_definitions(dcalnet_dds PUBLIC DCALNET_HAVE_FASTDDS=1)
 else()
-  # Keeps make_fastdds_participant linkable until the Fast DDS backend exists.
+  # Keeps make_fastdds_driver linkable when the Fast DDS driver is not built.
   target_sources(dcalnet_dds PRIVATE fastdds_stub.cpp)
   target_compile_definitions(dcalnet_dds PUBLIC DCALNET_HAVE_FASTDDS=0)
 endif()

@@ -5,8 +5,8 @@
 
 namespace dcalnet::dds::detail {
 
-std::unique_ptr<Participant> make_fastdds_participant(int /*domain_id*/, const TransportConfig&) {
-  throw std::runtime_error("Fast DDS backend not built (common/dds/backends/fastdds/ is missing)");
+std::unique_ptr<driver::ParticipantDriver> make_fastdds_driver(int /*domain_id*/, const ParticipantConfig&) {
+  throw std::runtime_error("Fast DDS driver not built (common/dds/backends/fastdds/ is missing)");
 }
 
 }  // namespace dcalnet::dds::detail

@@ -16,7 +16,7 @@
 // latency the way a longer cable would. Decisions key on the message's own seq, so both vendors
 // (and a re-run) see the same pattern.
 //
-// Header-only: it needs only participant.hpp's abstract Reader<T>; link dcalnet::linkemu.
+// Header-only: it needs only entity.hpp's abstract Reader<T>; link dcalnet::linkemu.
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -29,49 +29,16 @@
 #include <thread>
 #include <utility>
 
-#include "dds/participant.hpp"
+#include "dds/entity.hpp"
+#include "dds/link_traits.hpp"
 #include "linkemu/delay_line.hpp"
 #include "linkemu/link_emulator.hpp"
 #include "linkemu/link_stats.hpp"
 
 namespace dcalnet::dds {
 
-/// Per-type sequence number and send stamp the emulator and the stats collector key on. Types
-/// without a seq get an arrival counter (has_seq = false); types without a stamp get no latency.
-template <class T>
-struct LinkTraits {
-  static constexpr bool has_seq = false;
-  static constexpr bool has_stamp = false;
-  static std::uint64_t seq(const T&) { return 0; }
-  static std::optional<std::int64_t> send_stamp_ns(const T&) { return std::nullopt; }
-};
-
-template <class T>
-struct StampedLinkTraits {  ///< messages with `seq` and `send_stamp_ns` (CLOCK_REALTIME)
-  static constexpr bool has_seq = true;
-  static constexpr bool has_stamp = true;
-  static std::uint64_t seq(const T& m) { return m.seq; }
-  static std::optional<std::int64_t> send_stamp_ns(const T& m) { return m.send_stamp_ns; }
-};
-template <class T>
-struct SeqLinkTraits {  ///< messages with `seq` only
-  static constexpr bool has_seq = true;
-  static constexpr bool has_stamp = false;
-  static std::uint64_t seq(const T& m) { return m.seq; }
-  static std::optional<std::int64_t> send_stamp_ns(const T&) { return std::nullopt; }
-};
-
-template <> struct LinkTraits<JointStateMsg> : StampedLinkTraits<JointStateMsg> {};
-template <> struct LinkTraits<TorqueCommandMsg> : StampedLinkTraits<TorqueCommandMsg> {};
-template <> struct LinkTraits<ParamEstimateMsg> : SeqLinkTraits<ParamEstimateMsg> {};
-template <> struct LinkTraits<PlantTruthMsg> : SeqLinkTraits<PlantTruthMsg> {};
-template <>
-struct LinkTraits<HeartbeatMsg> {
-  static constexpr bool has_seq = true;
-  static constexpr bool has_stamp = false;
-  static std::uint64_t seq(const HeartbeatMsg& m) { return m.counter; }
-  static std::optional<std::int64_t> send_stamp_ns(const HeartbeatMsg&) { return std::nullopt; }
-};
+// LinkTraits<T> (which member is the seq, which the send stamp) are generated from the IDL
+// annotations @link_seq / @link_stamp: dds/link_traits.hpp.
 
 template <class T>
 std::uint64_t link_seq(const T& m) { return LinkTraits<T>::seq(m); }

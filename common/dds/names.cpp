@@ -1,9 +1,10 @@
-// Backend and event names, the DCALNET_DDS environment switch.
+// Backend, event and GUID names, the DCALNET_DDS environment switch.
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
 
-#include "dds/participant.hpp"
+#include "dds/entity.hpp"
 
 namespace dcalnet::dds {
 
@@ -53,6 +54,18 @@ std::string_view to_string(Event::Kind k) {
       return "sample_lost";
   }
   return "?";
+}
+
+std::string to_string(const Guid& g) {
+  std::string s;
+  s.reserve(33);
+  char b[3];
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    if (i == 12) s += '|';
+    std::snprintf(b, sizeof b, "%02x", static_cast<unsigned>(g[i]));
+    s += b;
+  }
+  return s;
 }
 
 }  // namespace dcalnet::dds

@@ -1,20 +1,30 @@
 #pragma once
-// The vendor-neutral DDS adapter. Services include only this (and messages.hpp, qos.hpp); no
+// The vendor-neutral DDS adapter. Services include only this (with dds/topics.hpp, qos.hpp); no
 // vendor header is included outside common/dds/backends/.
 //
 //   auto p = dds::Participant::create(dds::Backend::Cyclone, /*domain*/ 0, transport);
-//   auto w = p->create_writer<dds::JointStateMsg>("dcalnet/joint_state", qos);
-//   auto r = p->create_reader<dds::JointStateMsg>("dcalnet/joint_state", qos);
-//   r->on_data([](const dds::JointStateMsg& s) { ... });   // or: while (r->take(s)) ...
+//   auto w = p->create_writer(dds::topics::joint_state, qos);        // typed topic handle
+//   auto r = p->create_reader<dds::JointStateMsg>("dcalnet/joint_state", qos);   // or by name
+//   r->on_data([](const dds::JointStateMsg& s) { ... });   // in the driver's listener thread
+//   while (r->wait_take(s, 1ms)) ...                        // or on the caller's thread (waitset)
+//   auto any = p->create_any_reader(*dds::find_topic("dcalnet/joint_state"), qos);   // JSON
 //
-// Contract both backends keep (tests/dds checks it on each):
+// Contract (implemented once, in endpoint.cpp, for every driver; tests/dds/test_contract.cpp
+// checks it on each):
 //  - Events raised before on_event() is called (e.g. "matched" during creation) are queued (up to
-//    64) and replayed to the first handler; on_data() first delivers the samples already received,
-//    then each new one. Handlers run on the backend's thread under the entity's lock: they must
-//    not call on_event()/on_data()/take() of the same entity, and should return quickly.
+//    64; more are counted in stats().events_dropped and logged) and replayed to the first handler;
+//    on_data() first delivers the samples already received, then each new one.
+//  - Handlers of one entity never run concurrently; they run on the driver's listener thread (or,
+//    handing over earlier samples/events, on the thread that installed them). They must not call
+//    on_event()/on_data() of the same entity or destroy it, and should return quickly. A handler
+//    that throws is logged (rate-limited) and counted (stats().handler_errors); delivery goes on.
+//  - Use either a data handler or take()/wait_take() on one reader: samples go to whichever gets
+//    them first.
 //  - take()/on_data() deliver one instance's samples in arrival order (different instances may
-//    interleave differently); dispose/unregister notifications and malformed samples (a vector
-//    longer than its Eigen bound, an enum octet out of range) are skipped, the latter logged.
+//    interleave differently); dispose/unregister notifications are skipped; malformed samples (a
+//    vector longer than its Eigen bound, an enum octet out of range, an inconsistent table chunk)
+//    are skipped, counted (stats().malformed) and logged, rate-limited.
+//  - wait_for_readers()/wait_for_writers() wake on the matched events (no polling).
 //  - Incompatible-QoS events name the policy as in the DDS spec ("RELIABILITY", "DURABILITY", ...).
 //  - Destroy writers and readers before the participant that made them.
 #include <chrono>
@@ -25,105 +35,137 @@
 #include <string_view>
 #include <type_traits>
 
+#include "dds/endpoint.hpp"
+#include "dds/entity.hpp"
 #include "dds/messages.hpp"
+#include "dds/participant_config.hpp"
 #include "dds/qos.hpp"
+#include "dds/topics.hpp"
 #include "dds/transport.hpp"
+#include "dds/types.hpp"
 
 namespace dcalnet::dds {
 
-enum class Backend { Cyclone, FastDds };
-std::string_view to_string(Backend b);                          ///< "cyclone" | "fastdds"
-std::optional<Backend> backend_from_string(std::string_view s);
-/// $DCALNET_DDS if set (an invalid value throws, naming it), else Cyclone.
-Backend default_backend();
-
-/// Status events surfaced by both backends in the same shape.
-struct Event {
-  enum class Kind {
-    PublicationMatched,    ///< writer: matched reader count changed (count = current)
-    SubscriptionMatched,   ///< reader: matched writer count changed
-    OfferedIncompatibleQos,
-    RequestedIncompatibleQos,
-    OfferedDeadlineMissed,
-    RequestedDeadlineMissed,
-    LivelinessLost,        ///< writer failed its liveliness contract
-    LivelinessChanged,     ///< reader: alive writer count changed (count = alive)
-    SampleLost,
-  };
-  Kind kind;
-  int count = 0;            ///< current count (matched, alive) or total count (missed, lost)
-  std::string policy;       ///< incompatible-QoS events: name of the last offending policy
-};
-std::string_view to_string(Event::Kind k);
-using EventHandler = std::function<void(const Event&)>;
-
 template <class T>
-class Writer {
+class TypedWriter final : public Writer<T> {
  public:
-  virtual ~Writer() = default;
-  virtual bool write(const T& sample) = 0;  ///< false (and logged) on a vendor error
-  virtual int matched_readers() const = 0;
-  /// Blocks until at least n readers matched or timeout; true if matched.
-  virtual bool wait_for_readers(int n, std::chrono::milliseconds timeout) const = 0;
-  /// Called from the backend's thread for every status event of this writer.
-  virtual void on_event(EventHandler handler) = 0;
-  /// The QoS the vendor entity actually carries, read back from the entity.
-  virtual QosProfile effective_qos() const = 0;
-  /// Blocks until every reliable reader acknowledged what was written (or timeout).
-  virtual bool wait_for_acknowledgments(std::chrono::milliseconds timeout) = 0;
+  TypedWriter(driver::ParticipantDriver& p, const std::string& topic, const QosProfile& qos)
+      : core_(p, type_info<T>(), topic, qos) {}
+  bool write(const T& sample) override { return core_.write(&sample); }
+  int matched_readers() const override { return core_.matched_readers(); }
+  bool wait_for_readers(int n, std::chrono::milliseconds timeout) const override {
+    return core_.wait_for_readers(n, timeout);
+  }
+  void on_event(EventHandler handler) override { core_.on_event(std::move(handler)); }
+  QosProfile effective_qos() const override { return core_.effective_qos(); }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return core_.wait_for_acknowledgments(timeout);
+  }
+
+ private:
+  detail::WriterCore core_;
 };
 
 template <class T>
-class Reader {
+class TypedReader final : public Reader<T> {
  public:
-  virtual ~Reader() = default;
-  /// Polling: takes the next sample in arrival order; false if none.
-  virtual bool take(T& out) = 0;
-  /// Listener: called from the backend's thread for each arriving sample (instead of take()).
-  virtual void on_data(std::function<void(const T&)> handler) = 0;
-  virtual int matched_writers() const = 0;
-  virtual bool wait_for_writers(int n, std::chrono::milliseconds timeout) const = 0;
-  virtual void on_event(EventHandler handler) = 0;
-  virtual QosProfile effective_qos() const = 0;
+  TypedReader(driver::ParticipantDriver& p, const std::string& topic, const QosProfile& qos)
+      : core_(p, type_info<T>(), topic, qos) {}
+  bool take(T& out) override { return core_.take(&out, nullptr); }
+  bool take(T& out, SampleInfo& info) override { return core_.take(&out, &info); }
+  bool wait_take(T& out, std::chrono::nanoseconds timeout) override {
+    return core_.wait_take(&out, nullptr, timeout);
+  }
+  void on_data(std::function<void(const T&)> handler) override {
+    if (!handler) {
+      core_.on_data(nullptr, false);
+      return;
+    }
+    core_.on_data([h = std::move(handler)](const void* s, const SampleInfo&) { h(*static_cast<const T*>(s)); },
+                  /*with_info=*/false);
+  }
+  /// The handler with each sample's info.
+  void on_data_with_info(std::function<void(const T&, const SampleInfo&)> handler) {
+    core_.on_data([h = std::move(handler)](const void* s, const SampleInfo& i) { h(*static_cast<const T*>(s), i); },
+                  /*with_info=*/true);
+  }
+  int matched_writers() const override { return core_.matched_writers(); }
+  bool wait_for_writers(int n, std::chrono::milliseconds timeout) const override {
+    return core_.wait_for_writers(n, timeout);
+  }
+  void on_event(EventHandler handler) override { core_.on_event(std::move(handler)); }
+  QosProfile effective_qos() const override { return core_.effective_qos(); }
+  ReaderStats stats() const override { return core_.stats(); }
+
+ private:
+  detail::ReaderCore core_;
 };
 
-/// Every topic type the adapter carries (one IDL struct each), as an X-macro.
-#define DCALNET_DDS_TOPIC_TYPES(X)                                                        \
-  X(JointStateMsg) X(TorqueCommandMsg) X(TableChunkMsg) X(ParamEstimateMsg) X(PlantTruthMsg) \
-  X(AdaptationStatusMsg) X(LinkStatsMsg) X(HeartbeatMsg) X(ExperimentControlMsg)
+/// A reader of a type known at run time (record, watch, topic echo): samples as SampleRef (to
+/// JSON on demand) with their SampleInfo.
+class AnyReader {
+ public:
+  using Handler = std::function<void(const SampleRef& sample, const SampleInfo& info)>;
+  AnyReader(driver::ParticipantDriver& p, const TypeInfo& type, const std::string& topic, const QosProfile& qos);
 
-template <class T>
-struct TypeTag {};
+  const TypeInfo& type() const { return type_; }
+  const std::string& topic() const { return topic_; }
+  bool take(AnySample& out, SampleInfo& info);  ///< `out` must be of type()
+  bool wait_take(AnySample& out, SampleInfo& info, std::chrono::nanoseconds timeout);
+  /// The handler gets each sample (valid during the call) in the driver's listener thread.
+  void on_sample(Handler handler);
+  /// Convenience: each sample as JSON (TypeInfo::to_json) with its info.
+  void on_json(std::function<void(const nlohmann::json& sample, const SampleInfo& info)> handler);
+  int matched_writers() const { return core_.matched_writers(); }
+  bool wait_for_writers(int n, std::chrono::milliseconds timeout) const { return core_.wait_for_writers(n, timeout); }
+  void on_event(EventHandler handler) { core_.on_event(std::move(handler)); }
+  QosProfile effective_qos() const { return core_.effective_qos(); }
+  ReaderStats stats() const { return core_.stats(); }
+
+ private:
+  const TypeInfo& type_;
+  std::string topic_;
+  detail::ReaderCore core_;
+};
 
 class Participant {
  public:
-  virtual ~Participant() = default;
-
   /// A participant on `domain_id` with the given transport (default: loopback only).
-  static std::unique_ptr<Participant> create(Backend backend, int domain_id,
-                                             const TransportConfig& transport = {});
+  static std::unique_ptr<Participant> create(Backend backend, int domain_id, const TransportConfig& transport = {});
+  /// The same with participant-level settings (security, properties): see participant_config.hpp.
+  static std::unique_ptr<Participant> create_with(Backend backend, int domain_id, const ParticipantConfig& config);
 
-  virtual Backend backend() const = 0;
-  virtual int domain_id() const = 0;
+  explicit Participant(std::unique_ptr<driver::ParticipantDriver> driver);
+  virtual ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  Backend backend() const;
+  int domain_id() const;
 
   template <class T>
   std::unique_ptr<Writer<T>> create_writer(const std::string& topic, const QosProfile& qos) {
-    return make_writer(TypeTag<T>{}, topic, qos);
+    return std::make_unique<TypedWriter<T>>(*driver_, topic, qos);
   }
   template <class T>
   std::unique_ptr<Reader<T>> create_reader(const std::string& topic, const QosProfile& qos) {
-    return make_reader(TypeTag<T>{}, topic, qos);
+    return std::make_unique<TypedReader<T>>(*driver_, topic, qos);
   }
+  /// By typed topic handle (dds/topics.hpp): its name and type; the QoS is the caller's (e.g.
+  /// the experiment's profile named topic.qos_profile).
+  template <class T>
+  std::unique_ptr<Writer<T>> create_writer(const Topic<T>& topic, const QosProfile& qos) {
+    return create_writer<T>(std::string(topic.name), qos);
+  }
+  template <class T>
+  std::unique_ptr<Reader<T>> create_reader(const Topic<T>& topic, const QosProfile& qos) {
+    return create_reader<T>(std::string(topic.name), qos);
+  }
+  std::unique_ptr<AnyReader> create_any_reader(const TypeInfo& type, const std::string& topic, const QosProfile& qos);
+  std::unique_ptr<AnyReader> create_any_reader(const TopicInfo& topic, const QosProfile& qos);
 
- protected:
-  // Each backend implements one writer and one reader factory per topic type.
-#define DCALNET_DDS_DECLARE_FACTORIES(T)                                                    \
-  virtual std::unique_ptr<Writer<T>> make_writer(TypeTag<T>, const std::string& topic,      \
-                                                 const QosProfile& qos) = 0;                \
-  virtual std::unique_ptr<Reader<T>> make_reader(TypeTag<T>, const std::string& topic,      \
-                                                 const QosProfile& qos) = 0;
-  DCALNET_DDS_TOPIC_TYPES(DCALNET_DDS_DECLARE_FACTORIES)
-#undef DCALNET_DDS_DECLARE_FACTORIES
+ private:
+  std::unique_ptr<driver::ParticipantDriver> driver_;
 };
 
 }  // namespace dcalnet::dds

@@ -20,16 +20,6 @@ std::string_view policy_name(int id) {
   return kNames[static_cast<std::size_t>(id)];
 }
 
-std::optional<ServiceState> service_state_from_octet(std::uint8_t v) {
-  if (v > static_cast<std::uint8_t>(ServiceState::Failed)) return std::nullopt;
-  return static_cast<ServiceState>(v);
-}
-
-std::optional<ExperimentCommand> experiment_command_from_octet(std::uint8_t v) {
-  if (v > static_cast<std::uint8_t>(ExperimentCommand::Abort)) return std::nullopt;
-  return static_cast<ExperimentCommand>(v);
-}
-
 const char* flatten(const TableChunkMsg& msg, FlatRows& flat) {
   const std::size_t rows = msg.rows.size();
   const Eigen::Index n = msg.n, r = msg.r;

@@ -1,12 +1,11 @@
 #pragma once
-// Vendor-free helpers both backends use to convert between the domain structs (messages.hpp) and
-// their generated IDL types (idl/dcalnet.idl), so that both map every field the same way:
+// Vendor-free helpers of the generated converters (both drivers) and of the table chunk's hook, so
+// that both vendors map every field the same way:
 //   - bounded Eigen vectors from a sequence<double>, refusing lengths above the bound (Eigen's
 //     inline storage would otherwise be overrun);
 //   - the DCAL table chunk, whose rows travel flattened row by row (xd, vd, ad: row_count·n values;
 //     wd: row_count·n·r, each W_d row-major) and whose TableRow::t is not on the wire but is
 //     (first_row + i)·row_period;
-//   - enums as octets, refusing values outside the enum;
 //   - QoS policy ids (numbered as in the DDS spec, 1..22) to names.
 // No function here allocates except through the caller's containers (reused capacity).
 #include <cstddef>
@@ -31,11 +30,6 @@ bool assign(V& out, const double* p, std::size_t len) {
   for (std::size_t i = 0; i < len; ++i) out[static_cast<Eigen::Index>(i)] = p[i];
   return true;
 }
-
-std::optional<ServiceState> service_state_from_octet(std::uint8_t v);
-std::optional<ExperimentCommand> experiment_command_from_octet(std::uint8_t v);
-inline std::uint8_t to_octet(ServiceState s) { return static_cast<std::uint8_t>(s); }
-inline std::uint8_t to_octet(ExperimentCommand c) { return static_cast<std::uint8_t>(c); }
 
 /// The four flattened arrays of a table chunk; keep one per writer so capacity is reused.
 struct FlatRows {

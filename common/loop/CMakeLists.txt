@@ -9,7 +9,7 @@ add_library(dcalnet_loop STATIC
 add_library(dcalnet::loop ALIAS dcalnet_loop)
 target_include_directories(dcalnet_loop PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(dcalnet_loop
-  PUBLIC dcalnet::core dcalnet::model dcalnet::control dcalnet::trajectory dcalnet::plant
+  PUBLIC dcalnet::core dcalnet::msg dcalnet::model dcalnet::control dcalnet::trajectory dcalnet::plant
          dcalnet::analysis dcalnet::scenario dcalnet::sim dcalnet::experiment dcalnet::linkemu
          nlohmann_json::nlohmann_json spdlog::spdlog
   PRIVATE dcalnet::warnings)

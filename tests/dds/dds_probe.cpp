@@ -1,8 +1,8 @@
 // dds_probe — publishes or subscribes deterministic samples of one dcalnet topic type through the
 // DDS adapter, for cross-process and cross-vendor tests.
 //
-//   dds_probe pub --backend cyclone --type joint_state --domain 100 --topic t --count 50
-//   dds_probe sub --backend fastdds --type joint_state --domain 100 --topic t --count 50
+//   dds_probe pub --backend cyclone --type JointStateMsg --domain 100 --topic t --count 50
+//   dds_probe sub --backend fastdds --type JointStateMsg --domain 100 --topic t --count 50
 //
 // pub writes samples 0..count-1 (probe_samples.hpp), touches --ready-file once all are written,
 // then waits for a reader, for its acknowledgements, and for it to leave (the subscriber exits
@@ -204,16 +204,11 @@ int main(int argc, char** argv) {
   Options o;
   app.add_option("role", o.role, "pub | sub")->required()->check(CLI::IsMember({"pub", "sub"}));
   app.add_option("--backend", o.backend, "cyclone | fastdds")->check(CLI::IsMember({"cyclone", "fastdds"}));
-  const std::map<std::string, std::function<int(const Options&)>> types{
-      {"joint_state", run<dds::JointStateMsg>},
-      {"torque_command", run<dds::TorqueCommandMsg>},
-      {"table_chunk", run<dds::TableChunkMsg>},
-      {"param_estimate", run<dds::ParamEstimateMsg>},
-      {"plant_truth", run<dds::PlantTruthMsg>},
-      {"adaptation_status", run<dds::AdaptationStatusMsg>},
-      {"link_stats", run<dds::LinkStatsMsg>},
-      {"heartbeat", run<dds::HeartbeatMsg>},
-      {"experiment_control", run<dds::ExperimentControlMsg>}};
+  // Every topic type of the IDL, by its C++ name (e.g. JointStateMsg).
+  std::map<std::string, std::function<int(const Options&)>> types;
+#define DCALNET_PROBE_TYPE(T) types.emplace(#T, run<dds::T>);
+  DCALNET_DDS_TOPIC_TYPES(DCALNET_PROBE_TYPE)
+#undef DCALNET_PROBE_TYPE
   std::vector<std::string> type_names;
   for (const auto& [name, f] : types) type_names.push_back(name);
   app.add_option("--type", o.type, "topic type")->required()->check(CLI::IsMember(type_names));
@@ -222,18 +217,18 @@ int main(int argc, char** argv) {
   app.add_option("--qos", o.qos_file, "QoS YAML file")->required()->check(CLI::ExistingFile);
   app.add_option("--profile", o.profile, "QoS profile in that file");
   app.add_option("--count", o.count, "samples (ignored with --table-rows)");
-  app.add_option("--table-rows", o.shape.total_rows, "table_chunk: a fixed table of this many rows");
-  app.add_option("--rows-per-chunk", o.shape.rows_per_chunk, "table_chunk: rows per chunk");
-  app.add_option("--n", o.shape.n, "table_chunk: joints");
-  app.add_option("--r", o.shape.r, "table_chunk: parameters");
+  app.add_option("--table-rows", o.shape.total_rows, "TableChunkMsg: a fixed table of this many rows");
+  app.add_option("--rows-per-chunk", o.shape.rows_per_chunk, "TableChunkMsg: rows per chunk");
+  app.add_option("--n", o.shape.n, "TableChunkMsg: joints");
+  app.add_option("--r", o.shape.r, "TableChunkMsg: parameters");
   app.add_option("--ready-file", o.ready_file, "pub: file written once every sample is written");
   app.add_option("--stop-file", o.stop_file, "pub: exit (once acknowledged) when this file exists");
   app.add_option("--timeout-ms", o.timeout_ms, "give up after this long");
   app.add_option("--mode", o.mode, "sub: poll | listen")->check(CLI::IsMember({"poll", "listen"}));
   CLI11_PARSE(app, argc, argv);
   if (o.shape.total_rows > 0) {
-    if (o.type != "table_chunk" || o.shape.rows_per_chunk == 0) {
-      std::cerr << "--table-rows needs --type table_chunk and --rows-per-chunk > 0\n";
+    if (o.type != "TableChunkMsg" || o.shape.rows_per_chunk == 0) {
+      std::cerr << "--table-rows needs --type TableChunkMsg and --rows-per-chunk > 0\n";
       return 3;
     }
     o.count = probe::chunk_count(o.shape);

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "dds/participant.hpp"
 
@@ -27,6 +28,17 @@ inline const std::filesystem::path kTestQos = kSourceDir / "tests/dds/test_qos.y
 inline const std::string kProbe = DCALNET_DDS_PROBE;
 
 inline bool backend_built(dds::Backend b) { return b == dds::Backend::Cyclone || DCALNET_HAVE_FASTDDS; }
+
+/// Every driver the per-driver suites run against (a new driver: one more entry).
+inline const std::vector<dds::Backend> kDrivers{dds::Backend::Cyclone, dds::Backend::FastDds};
+inline int driver_index(dds::Backend b) {
+  for (std::size_t i = 0; i < kDrivers.size(); ++i)
+    if (kDrivers[i] == b) return static_cast<int>(i);
+  return -1;
+}
+inline std::string driver_name(const ::testing::TestParamInfo<dds::Backend>& i) {
+  return std::string(dds::to_string(i.param));
+}
 
 /// Skips the current test (with a message saying why) if a backend it needs is not built.
 #define DCALNET_SKIP_UNLESS_BUILT(b)                                                          \

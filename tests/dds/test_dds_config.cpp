@@ -356,9 +356,9 @@ TEST(Wire, BoundedVectorsRefuseOversizedSequences) {
   EXPECT_FALSE(dds::wire::assign(v, seven.data(), seven.size()));  // kMaxJoints = 6
   EXPECT_TRUE(dds::wire::assign(v, seven.data(), 6));
   EXPECT_EQ(v.size(), 6);
-  EXPECT_FALSE(dds::wire::service_state_from_octet(6));
-  EXPECT_EQ(dds::wire::service_state_from_octet(5), dds::ServiceState::Failed);
-  EXPECT_FALSE(dds::wire::experiment_command_from_octet(3));
+  EXPECT_FALSE(dds::enum_from_octet<dds::ServiceState>(6));
+  EXPECT_EQ(dds::enum_from_octet<dds::ServiceState>(5), dds::ServiceState::Failed);
+  EXPECT_FALSE(dds::enum_from_octet<dds::ExperimentCommand>(3));
 }
 
 // --- no real NIC in any XML configuration --------------------------------------------------------

@@ -82,7 +82,7 @@ void expect_same_qos(const dds::QosProfile& want, const dds::QosProfile& got, co
 }
 
 std::string bname(const ::testing::TestParamInfo<B>& i) { return std::string(dds::to_string(i.param)); }
-int offset(B b) { return b == B::Cyclone ? 0 : 1; }
+int offset(B b) { return dcalnet::test::driver_index(b); }
 
 dds::JointStateMsg state(std::uint64_t seq) {
   dds::JointStateMsg m;
@@ -110,7 +110,7 @@ TEST_P(QosReadback, EffectiveQosEqualsProfileFieldByField) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Dds, QosReadback, ::testing::Values(B::Cyclone, B::FastDds), bname);
+INSTANTIATE_TEST_SUITE_P(Dds, QosReadback, ::testing::ValuesIn(dcalnet::test::kDrivers), bname);
 
 // --- incompatible QoS ----------------------------------------------------------------------------
 struct Pair {
@@ -235,6 +235,9 @@ TEST_P(StatusEvents, LateHandlersMissNothing) {
   lock.unlock();
   dds::JointStateMsg got;
   EXPECT_FALSE(r->take(got)) << "the listener took every sample";
+  // Detach the handlers before what they capture goes (on_data/on_event wait for a running one).
+  r->on_data(nullptr);
+  w->on_event(nullptr);
 }
 
 // A TransportConfig that would inject XML into Cyclone's configuration, or a domain id outside
@@ -250,6 +253,6 @@ TEST(CycloneTransport, BadSettingsAreRefused) {
   EXPECT_NO_THROW(dds::Participant::create(B::Cyclone, 163, {}));
 }
 
-INSTANTIATE_TEST_SUITE_P(Dds, StatusEvents, ::testing::Values(B::Cyclone, B::FastDds), bname);
+INSTANTIATE_TEST_SUITE_P(Dds, StatusEvents, ::testing::ValuesIn(dcalnet::test::kDrivers), bname);
 
 }  // namespace

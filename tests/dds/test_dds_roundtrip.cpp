@@ -1,6 +1,6 @@
 // Every IDL type round-trips between two separate processes with bit-identical values, in every
 // direction: Cyclone→Cyclone, Fast→Fast, Cyclone→Fast, Fast→Cyclone (dds_probe pub and sub).
-// Domain ids 100..135: one per (direction, type); 162 for the user-configuration test.
+// Domain ids 100..147: one per (direction, type); 162 for the user-configuration test.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -29,20 +29,25 @@ void PrintTo(const Case& c, std::ostream* os) {
 }
 
 std::vector<Case> all_cases() {
-  // 50 samples of each type cover every vector length and special value of probe_samples.cpp
-  // (its patterns repeat with periods ≤ 17); tables send 24 chunks of 0..400 rows with all n, r.
-  const std::array<std::string, 9> types{"joint_state",    "torque_command",    "table_chunk",
-                                         "param_estimate", "plant_truth",       "adaptation_status",
-                                         "link_stats",     "heartbeat",         "experiment_control"};
+  // Every topic type of the IDL (a new type or field is covered without an edit here). 50
+  // samples of each cover every vector length and special value of the generated probes (their
+  // patterns repeat with periods <= 24); tables send 24 chunks of 0..400 rows with all n, r.
+  std::vector<std::string> types;
+#define DCALNET_ROUNDTRIP_TYPE(T) types.emplace_back(#T);
+  DCALNET_DDS_TOPIC_TYPES(DCALNET_ROUNDTRIP_TYPE)
+#undef DCALNET_ROUNDTRIP_TYPE
   using B = dds::Backend;
   const std::array<std::pair<B, B>, 4> dirs{{{B::Cyclone, B::Cyclone},
                                              {B::FastDds, B::FastDds},
                                              {B::Cyclone, B::FastDds},
                                              {B::FastDds, B::Cyclone}}};
+  // Domains 100 + 12 * direction + type: 100..147 (test_dds_qos.cpp starts at 150).
+  EXPECT_LE(types.size(), 12U) << "more topic types than domain ids reserved for them";
   std::vector<Case> out;
-  int domain = 100;
-  for (const auto& [p, s] : dirs)
-    for (const auto& t : types) out.push_back({p, s, t, domain++, t == "table_chunk" ? 24 : 50});
+  for (std::size_t d = 0; d < dirs.size(); ++d)
+    for (std::size_t t = 0; t < types.size(); ++t)
+      out.push_back({dirs[d].first, dirs[d].second, types[t], static_cast<int>(100 + 12 * d + t),
+                     types[t] == "TableChunkMsg" ? 24 : 50});
   return out;
 }
 
@@ -100,7 +105,7 @@ TEST(UserConfig, CycloneDdsUriIsHonouredWithAWarning) {
                      << "</Domain></CycloneDDS>\n";
   ::setenv("CYCLONEDDS_URI", ("file://" + xml.string()).c_str(), 1);  // inherited by the children
   auto args = [&](const char* role) {
-    return std::vector<std::string>{dcalnet::test::kProbe, role, "--backend", "cyclone", "--type", "heartbeat",
+    return std::vector<std::string>{dcalnet::test::kProbe, role, "--backend", "cyclone", "--type", "HeartbeatMsg",
                                     "--domain", "162", "--topic", dcalnet::test::unique_topic("user_config"),
                                     "--qos", dcalnet::test::kTestQos.string(), "--count", "5",
                                     "--timeout-ms", "30000", "--stop-file", (dir / "stop").string()};

@@ -1,7 +1,7 @@
 // A 60 000-row DCAL table (case iii: 60 s at 1 kHz, n = 2, r = 3), written in 120 chunks of 500
 // rows by a publisher process BEFORE any reader exists, reaches a reader process started later,
 // complete, bit-identical and in order — with the system's own "table" QoS profile, per vendor and
-// across vendors. Domain ids 140..143.
+// across vendors. Domain ids 164..167.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -43,7 +43,7 @@ TEST_P(LateJoinerTable, ArrivesCompleteAndInOrder) {
   const auto ready = dir / "written";
   auto args = [&](const char* role, dds::Backend b) {
     std::vector<std::string> a{dcalnet::test::kProbe, role, "--backend", std::string(dds::to_string(b)),
-                               "--type", "table_chunk", "--domain", std::to_string(c.domain),
+                               "--type", "TableChunkMsg", "--domain", std::to_string(c.domain),
                                "--topic", dcalnet::test::unique_topic(tag), "--qos",
                                dcalnet::test::kSystemQos.string(), "--profile", "table",
                                "--table-rows", "60000", "--rows-per-chunk", "500", "--n", "2",
@@ -72,8 +72,8 @@ TEST_P(LateJoinerTable, ArrivesCompleteAndInOrder) {
 
 using B = dds::Backend;
 INSTANTIATE_TEST_SUITE_P(Dds, LateJoinerTable,
-                         ::testing::Values(Case{B::Cyclone, B::Cyclone, 140}, Case{B::FastDds, B::FastDds, 141},
-                                           Case{B::Cyclone, B::FastDds, 142}, Case{B::FastDds, B::Cyclone, 143}),
+                         ::testing::Values(Case{B::Cyclone, B::Cyclone, 164}, Case{B::FastDds, B::FastDds, 165},
+                                           Case{B::Cyclone, B::FastDds, 166}, Case{B::FastDds, B::Cyclone, 167}),
                          name);
 
 }  // namespace

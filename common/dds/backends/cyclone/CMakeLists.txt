@@ -1,8 +1,11 @@
-# Cyclone DDS 0.10 backend (C API). idlc generates C types from idl/dcalnet.idl at build time into
+# Cyclone DDS 0.10 driver (C API). idlc generates C types from idl/dcalnet.idl at build time into
 # this directory's build folder; the generated code is compiled once, into dcalnet_dds_cyclone_idl
-# (without our warning flags: it is vendor output), and linked PRIVATE (ENVIRONMENT.md pitfall 2).
-# Its include directory (which holds a "dcalnet.h" like Fast DDS's does) stays on these two
-# targets only (pitfall 3).
+# (without our warning flags: it is vendor output), and linked PRIVATE (idlc_generate's INTERFACE
+# library compiled into two consumers gives "multiple definition of *_desc"). Its include
+# directory (which holds a "dcalnet.h" like Fast DDS's does) stays on these targets only.
+# The converters between idlc's types and the plain structs are generated from the same IDL by
+# idl/codegen (cyclone_types_gen.cpp).
+include(${PROJECT_SOURCE_DIR}/cmake/DcalnetIdlgen.cmake)
 idlc_generate(TARGET dcalnet_dds_cyclone_idlgen FILES ${PROJECT_SOURCE_DIR}/idl/dcalnet.idl)
 
 add_library(dcalnet_dds_cyclone_idl STATIC)
@@ -10,6 +13,10 @@ target_link_libraries(dcalnet_dds_cyclone_idl PRIVATE dcalnet_dds_cyclone_idlgen
 target_include_directories(dcalnet_dds_cyclone_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 set_target_properties(dcalnet_dds_cyclone_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(dcalnet_dds_cyclone STATIC cyclone_participant.cpp)
+set(_conv ${CMAKE_CURRENT_BINARY_DIR}/conv/cyclone_types_gen.cpp)
+dcalnet_idlgen(EMIT cyclone OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/conv OUTPUTS ${_conv})
+
+add_library(dcalnet_dds_cyclone STATIC cyclone_driver.cpp ${_conv})
+target_include_directories(dcalnet_dds_cyclone PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dcalnet_dds_cyclone PUBLIC dcalnet_dds_api PRIVATE dcalnet_dds_cyclone_idl CycloneDDS::ddsc)
 dcalnet_set_warnings(dcalnet_dds_cyclone)

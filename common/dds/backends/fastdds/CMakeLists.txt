@@ -1,7 +1,9 @@
-# Fast DDS 2.9 backend of the DDS adapter (static library dcalnet_dds_fastdds).
+# Fast DDS 2.9 driver of the DDS adapter (static library dcalnet_dds_fastdds).
 # The topic types are generated from idl/dcalnet.idl by fastddsgen at build time into the build tree;
 # their include directory stays PRIVATE to this target because Cyclone's idlc emits a header of the
-# same name (shared/ENVIRONMENT.md, pitfall 3). Nothing generated is committed.
+# same name. The converters between fastddsgen's classes and the plain structs are generated from
+# the same IDL by idl/codegen (fastdds_types_gen.cpp). Nothing generated is committed.
+include(${PROJECT_SOURCE_DIR}/cmake/DcalnetIdlgen.cmake)
 find_program(DCALNET_FASTDDSGEN fastddsgen REQUIRED)
 
 set(_fdds_idl ${PROJECT_SOURCE_DIR}/idl/dcalnet.idl)
@@ -19,9 +21,12 @@ add_custom_command(
   COMMENT "fastddsgen: idl/dcalnet.idl -> Fast DDS types"
   VERBATIM)
 
+set(_conv ${CMAKE_CURRENT_BINARY_DIR}/conv/fastdds_types_gen.cpp)
+dcalnet_idlgen(EMIT fastdds OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/conv OUTPUTS ${_conv})
+
 add_library(dcalnet_dds_fastdds STATIC
-  fastdds_participant.cpp
-  fastdds_convert.cpp
+  fastdds_driver.cpp
+  ${_conv}
   fastdds_qos.cpp
   fastdds_shm.cpp
   ${_fdds_gen_sources})
@@ -30,6 +35,7 @@ add_library(dcalnet::dds_fastdds ALIAS dcalnet_dds_fastdds)
 # Generated code is vendor code: compiled without our warnings; its headers are SYSTEM for ours.
 set_source_files_properties(${_fdds_gen_sources} PROPERTIES GENERATED TRUE COMPILE_OPTIONS "-w")
 target_include_directories(dcalnet_dds_fastdds SYSTEM PRIVATE ${_fdds_gen})
+target_include_directories(dcalnet_dds_fastdds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dcalnet_dds_fastdds
   PUBLIC dcalnet_dds_api
   PRIVATE fastrtps fastcdr spdlog::spdlog dcalnet::warnings)

@@ -1,0 +1,241 @@
+// The vendor-neutral contract (endpoint.hpp): dispatch, replay, exception policy, matched-waits,
+// malformed-sample skipping and rate-limited logging, the same for every driver.
+#include "dds/endpoint.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <utility>
+#include <vector>
+
+namespace dcalnet::dds::detail {
+
+namespace {
+bool is_matched(Event::Kind k) {
+  return k == Event::Kind::PublicationMatched || k == Event::Kind::SubscriptionMatched;
+}
+}  // namespace
+
+EntityCore::EntityCore(Backend backend, const TypeInfo& type, std::string topic)
+    : backend_(backend), type_(type), topic_(std::move(topic)) {}
+
+const char* EntityCore::backend_name() const { return to_string(backend_).data(); }
+
+void EntityCore::status(const Event& e) {
+  {
+    std::lock_guard lk(m_);
+    if (is_matched(e.kind)) {
+      matched_ = e.count;
+      matched_cv_.notify_all();
+    }
+    // With a handler the runner empties the queue at once; without one the queue keeps the first
+    // kMaxPendingEvents for the handler to come and counts the rest (reported when it comes).
+    if (!has_handler_ && pending_.size() >= kMaxPendingEvents) {
+      ++unreported_drops_;
+      events_dropped_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      pending_.push_back(e);
+    }
+  }
+  kick();
+}
+
+void EntityCore::data_available() { kick(); }
+
+void EntityCore::kick() {
+  // The first notifier of an idle entity becomes the runner; later ones only count themselves.
+  // The runner clears the count only if nothing arrived during its last pass, so a notification
+  // is never left behind (it either finds the count non-zero and a runner that will look again,
+  // or zero and runs itself).
+  if (work_.fetch_add(1, std::memory_order_acq_rel) != 0) return;
+  std::uint32_t seen = 1;
+  for (;;) {
+    dispatch();
+    if (work_.compare_exchange_strong(seen, 0, std::memory_order_acq_rel, std::memory_order_acquire)) return;
+  }
+}
+
+void EntityCore::dispatch() {
+  std::lock_guard run(handler_m_);
+  if (event_handler_) {
+    for (;;) {
+      std::deque<Event> batch;
+      std::uint64_t dropped = 0;
+      {
+        std::lock_guard lk(m_);
+        batch.swap(pending_);
+        std::swap(dropped, unreported_drops_);
+      }
+      if (dropped > 0)
+        spdlog::warn("dds[{}]: {} status events on '{}' came before on_event() beyond the first {} "
+                     "and were dropped", backend_name(), dropped, topic_, kMaxPendingEvents);
+      if (batch.empty()) break;
+      for (const Event& e : batch) guarded("event", [&] { event_handler_(e); });
+    }
+  }
+  deliver_data();
+}
+
+void EntityCore::on_event(EventHandler handler) {
+  {
+    std::lock_guard run(handler_m_);
+    event_handler_ = std::move(handler);
+    std::lock_guard lk(m_);
+    has_handler_ = static_cast<bool>(event_handler_);  // without one: queue again, bounded
+  }
+  kick();  // replay what came before, here or in the runner now active
+}
+
+int EntityCore::matched_now() const {
+  std::lock_guard lk(m_);
+  return matched_;
+}
+
+bool EntityCore::wait_matched(int n, std::chrono::milliseconds timeout,
+                              const std::function<int()>& vendor_count) const {
+  if (vendor_count() >= n) return true;
+  std::unique_lock lk(m_);
+  if (matched_cv_.wait_for(lk, timeout, [&] { return matched_ >= n; })) return true;
+  lk.unlock();
+  return vendor_count() >= n;  // one last look (not a poll): the vendor's own count
+}
+
+void EntityCore::report_handler_error(const char* what, const char* message) {
+  if (handler_errors_.allow())
+    spdlog::error("dds[{}]: the {} handler on '{}' threw: {} ({} so far; delivery goes on)", backend_name(),
+                  what, topic_, message, handler_errors_.count());
+}
+
+// --- writer -----------------------------------------------------------------------------------------
+
+WriterCore::WriterCore(driver::ParticipantDriver& p, const TypeInfo& type, const std::string& topic,
+                       const QosProfile& qos)
+    : EntityCore(p.backend(), type, topic) {
+  driver_ = p.create_writer(type, topic, qos, *this);
+}
+
+WriterCore::~WriterCore() { driver_.reset(); }
+
+bool WriterCore::write(const void* sample) {
+  std::string why;
+  if (driver_->write(sample, why)) return true;
+  if (write_errors_.allow())
+    spdlog::error("dds[{}]: write to '{}' failed: {} ({} failures so far)", backend_name(), topic(), why,
+                  write_errors_.count());
+  return false;
+}
+
+int WriterCore::matched_readers() const { return driver_->matched(); }
+
+bool WriterCore::wait_for_readers(int n, std::chrono::milliseconds timeout) const {
+  return wait_matched(n, timeout, [this] { return driver_->matched(); });
+}
+
+QosProfile WriterCore::effective_qos() const { return driver_->qos(); }
+
+bool WriterCore::wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+  return driver_->wait_for_acks(timeout);
+}
+
+// --- reader -----------------------------------------------------------------------------------------
+
+ReaderCore::ReaderCore(driver::ParticipantDriver& p, const TypeInfo& type, const std::string& topic,
+                       const QosProfile& qos)
+    : EntityCore(p.backend(), type, topic), drain_(type) {
+  driver_ = p.create_reader(type, topic, qos, *this);
+  ready_.store(driver_.get(), std::memory_order_release);
+  kick();  // anything that arrived while the driver was being created
+}
+
+ReaderCore::~ReaderCore() {
+  ready_.store(nullptr, std::memory_order_release);
+  driver_.reset();
+}
+
+bool ReaderCore::take_locked(void* out, SampleInfo* info) {
+  driver::ReaderDriver* d = ready_.load(std::memory_order_acquire);
+  if (d == nullptr) return false;
+  std::string why;
+  for (;;) {
+    switch (d->take(out, info, why)) {
+      case driver::Took::Sample:
+        delivered_.fetch_add(1, std::memory_order_relaxed);
+        return true;
+      case driver::Took::None:
+        return false;
+      case driver::Took::Skipped:
+        continue;
+      case driver::Took::Malformed:
+        if (malformed_.allow())
+          spdlog::warn("dds[{}]: skipped a malformed sample on '{}': {} ({} so far)", backend_name(), topic(),
+                       why, malformed_.count());
+        why.clear();
+        continue;
+      case driver::Took::Error:
+        if (take_errors_.allow())
+          spdlog::error("dds[{}]: take on '{}' failed: {} ({} so far)", backend_name(), topic(), why,
+                        take_errors_.count());
+        return false;
+    }
+  }
+}
+
+bool ReaderCore::take(void* out, SampleInfo* info) {
+  std::lock_guard lk(take_m_);
+  return take_locked(out, info);
+}
+
+bool ReaderCore::wait_take(void* out, SampleInfo* info, std::chrono::nanoseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  std::lock_guard lk(take_m_);
+  for (;;) {
+    if (take_locked(out, info)) return true;
+    const auto left = deadline - std::chrono::steady_clock::now();
+    if (left <= std::chrono::nanoseconds::zero()) return false;
+    driver::ReaderDriver* d = ready_.load(std::memory_order_acquire);
+    if (d == nullptr || !d->wait_for_data(left)) return take_locked(out, info);
+  }
+}
+
+void ReaderCore::on_data(DataHandler handler, bool with_info) {
+  {
+    std::lock_guard run(handler_m_);
+    data_handler_ = std::move(handler);
+    with_info_ = with_info;
+  }
+  kick();  // the samples that came before, here or in the runner now active
+}
+
+void ReaderCore::deliver_data() {
+  if (!data_handler_) return;  // samples stay in the vendor's cache for take()
+  for (;;) {
+    {
+      // Never wait for a user's take()/wait_take() here (this may be the vendor's thread, with
+      // its locks held): whoever holds take_m_ gets the samples.
+      std::unique_lock lk(take_m_, std::try_to_lock);
+      if (!lk || !take_locked(drain_.get(), with_info_ ? &drain_info_ : nullptr)) return;
+    }
+    guarded("data", [&] { data_handler_(drain_.get(), drain_info_); });
+  }
+}
+
+int ReaderCore::matched_writers() const {
+  const driver::ReaderDriver* d = ready_.load(std::memory_order_acquire);
+  return d == nullptr ? 0 : d->matched();
+}
+
+bool ReaderCore::wait_for_writers(int n, std::chrono::milliseconds timeout) const {
+  return wait_matched(n, timeout, [this] { return matched_writers(); });
+}
+
+QosProfile ReaderCore::effective_qos() const { return driver_->qos(); }
+
+ReaderStats ReaderCore::stats() const {
+  ReaderStats s;
+  s.delivered = delivered_.load(std::memory_order_relaxed);
+  s.malformed = malformed_.count();
+  s.handler_errors = handler_errors();
+  s.events_dropped = events_dropped();
+  return s;
+}
+
+}  // namespace dcalnet::dds::detail
