@@ -4,10 +4,16 @@
 //                                           fastdds->fastdds, cyclone->fastdds, fastdds->cyclone
 //   bench_pingpong --pair fastdds:cyclone -n 5000 --rate 1000
 //   bench_pingpong --pair fastdds:fastdds --fast-shm     Fast DDS with its SHM transport added
+//   bench_pingpong --path waitset                        both ends take on their own thread
 //
 // The pinger (this process) spawns itself as the ponger (--role pong) with posix_spawn and reaps it
-// whatever happens. The ponger echoes every ping from its listener; the pinger stamps the echo in
-// its listener (steady clock) and keeps one ping in flight, sending on a 1/rate schedule. Before
+// whatever happens. Two delivery paths, neither with a thread hand-off inside the adapter:
+//   listener  the ponger echoes every ping from the driver's listener thread (on_data); the
+//             pinger stamps the echo in its listener (steady clock);
+//   waitset   the ponger's main thread blocks in wait_take() and echoes; the pinger's main thread
+//             writes, blocks in wait_take() and stamps the echo when it returns (so its own
+//             wake-up is in the RTT, as in a service loop).
+// The pinger keeps one ping in flight, sending on a 1/rate schedule. Before
 // timing, it probes until a first echo returns: a Fast DDS writer's "matched" can precede the
 // remote reader's match (ENVIRONMENT.md pitfall 7), so matching alone does not prove the path.
 // Prints one "RESULT ..." line per pair and a table (medians and p99 in µs).
@@ -79,11 +85,21 @@ std::string pong_topic(const std::string& tag) { return "dcalnet_bench/pong/" + 
 // ---------------------------------------------------------------------------------------------
 // Ponger: echo every ping until the stop ping, the parent's death or a hard timeout.
 int run_pong(dds::Backend backend, int domain, const std::string& tag, int max_seconds,
-             const dds::TransportConfig& transport) {
+             const dds::TransportConfig& transport, bool waitset) {
   prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the pinger
   auto p = dds::Participant::create(backend, domain, transport);
   auto w = p->create_writer<dds::JointStateMsg>(pong_topic(tag), bench_qos());
   auto r = p->create_reader<dds::JointStateMsg>(ping_topic(tag), bench_qos());
+  if (waitset) {
+    const auto deadline = Clock::now() + std::chrono::seconds(max_seconds);
+    dds::JointStateMsg s;
+    while (Clock::now() < deadline && getppid() != 1) {
+      if (!r->wait_take(s, 200ms)) continue;
+      if (s.seq == kStopSeq) return 0;
+      w->write(s);
+    }
+    return 1;
+  }
   std::mutex m;
   std::condition_variable cv;
   bool stop = false;
@@ -174,10 +190,11 @@ void sleep_until_ns(std::int64_t t_ns) {
 // Pinger: spawns the ponger, probes, then N timed round trips at `rate_hz`.
 Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std::string& tag, int n,
                 int warmup, double rate_hz, std::chrono::milliseconds timeout,
-                const dds::TransportConfig& transport) {
+                const dds::TransportConfig& transport, bool waitset) {
   Result res;
   res.pair = std::string(dds::to_string(ping_b)) + "->" + std::string(dds::to_string(pong_b));
   if (transport.shared_memory) res.pair += "+shm";  // no spaces: RESULT is key=value
+  res.pair += waitset ? "/waitset" : "/listener";
 
   auto p = dds::Participant::create(ping_b, domain, transport);
   auto w = p->create_writer<dds::JointStateMsg>(ping_topic(tag), bench_qos());
@@ -189,8 +206,8 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
   bool got = false;
   std::int64_t recv_ns = 0;
   std::atomic<bool> probe_echo{false};
-  r->on_data([&](const dds::JointStateMsg& s) {
-    const std::int64_t t = steady_ns();  // stamped first: the pinger's wake-up is not in the RTT
+  auto on_echo = [&](const dds::JointStateMsg& s) {
+    const std::int64_t t = steady_ns();  // stamped first
     if (s.seq >= kProbeBase) {
       probe_echo = true;
       return;
@@ -201,13 +218,24 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
       recv_ns = t;
       cv.notify_one();
     }
-  });
+  };
+  if (!waitset) r->on_data(on_echo);
 
   std::vector<std::string> child_args{"bench_pingpong", "--role", "pong", "--backend",
                                      std::string(dds::to_string(pong_b)), "--domain",
                                      std::to_string(domain), "--tag", tag};
   if (transport.shared_memory) child_args.emplace_back("--fast-shm");
+  if (waitset) child_args.insert(child_args.end(), {"--path", "waitset"});
   Child child(child_args);
+  // Waitset path: this thread takes the echoes itself.
+  dds::JointStateMsg echo;
+  auto take_echoes = [&](std::chrono::nanoseconds for_at_most) {
+    const auto until = Clock::now() + for_at_most;
+    while (r->wait_take(echo, until - Clock::now())) {
+      on_echo(echo);
+      if (got || probe_echo) break;
+    }
+  };
 
   dds::JointStateMsg ping;
   ping.robot_id = 1;
@@ -223,7 +251,8 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
   for (std::uint64_t k = 0; !probe_echo && Clock::now() < probe_deadline; ++k) {
     ping.seq = kProbeBase + k;
     w->write(ping);
-    std::this_thread::sleep_for(20ms);
+    if (waitset) take_echoes(20ms);
+    else std::this_thread::sleep_for(20ms);
   }
   if (!probe_echo) {
     res.error = "no echo within 20 s of matching";
@@ -248,7 +277,12 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
     const bool sent = w->write(ping);
     bool echoed = false;
     std::int64_t t1 = 0;
-    if (sent) {
+    if (sent && waitset) {
+      const auto until = Clock::now() + timeout;
+      while (!got && Clock::now() < until) take_echoes(until - Clock::now());
+      echoed = got;
+      t1 = recv_ns;
+    } else if (sent) {
       std::unique_lock lk(m);
       echoed = cv.wait_for(lk, timeout, [&] { return got; });
       t1 = recv_ns;
@@ -293,6 +327,7 @@ int main(int argc, char** argv) {
   int n = 5000, warmup = 200, domain = -1, timeout_ms = 200, max_seconds = 600;
   double rate = 1000.0;
   bool fast_shm = false;
+  std::string path = "listener";
   app.add_option("--role", role, "ping (default) or pong (internal: spawned by the pinger)")
       ->check(CLI::IsMember({"ping", "pong"}));
   app.add_option("--pair", pairs,
@@ -308,6 +343,9 @@ int main(int argc, char** argv) {
   app.add_option("--tag", tag, "pong role: topic suffix");
   app.add_option("--max-seconds", max_seconds, "pong role: exit after this long");
   app.add_flag("--fast-shm", fast_shm, "Fast DDS participants add the shared-memory transport");
+  app.add_option("--path", path, "delivery path: listener (the driver's listener thread) or waitset (the "
+                                 "caller's thread blocks in wait_take)")
+      ->check(CLI::IsMember({"listener", "waitset"}));
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -315,7 +353,7 @@ int main(int argc, char** argv) {
     dds::TransportConfig transport;  // loopback only
     transport.shared_memory = fast_shm;  // Cyclone ignores it
     if (role == "pong") {
-      return run_pong(parse_backend(backend), domain, tag, max_seconds, transport);
+      return run_pong(parse_backend(backend), domain, tag, max_seconds, transport, path == "waitset");
     }
 
     if (pairs.empty()) {
@@ -329,7 +367,7 @@ int main(int argc, char** argv) {
       const auto a = parse_backend(pr.substr(0, colon)), b = parse_backend(pr.substr(colon + 1));
       const std::string t = std::to_string(getpid()) + "_" + std::to_string(index++);
       Result res = run_ping(a, b, domain, t, n, warmup, rate, std::chrono::milliseconds(timeout_ms),
-                            transport);
+                            transport, path == "waitset");
       std::printf("RESULT pair=%s samples=%d lost=%d median_us=%.1f p99_us=%.1f mean_us=%.1f "
                   "min_us=%.1f max_us=%.1f%s%s\n",
                   res.pair.c_str(), res.samples, res.lost, res.median_us, res.p99_us, res.mean_us,

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # bench/dds/run_pingpong.sh — DDS round trips through the dcalnet adapter (bench_pingpong: the four
-# Cyclone/Fast DDS pairs) next to Cyclone's own ddsperf ping/pong in the same run, on loopback only;
-# prints a table with each pair's median and p99 RTT and their ratios to ddsperf's.
+# Cyclone/Fast DDS pairs on the listener path, the two same-vendor pairs on the waitset path) next
+# to each vendor's own reference in the same run — Cyclone's ddsperf ping/pong and a plain Fast DDS
+# ping-pong on the vendor API alone (raw_fastdds_pingpong) — on loopback only; prints a table with
+# each run's median and p99 RTT and their ratios to the reference of its pinger's vendor.
+# Targets (issue 8.6): Cyclone median <= 1.3x ddsperf and p99 <= 1.5x; Fast DDS median <= 1.3x raw.
 #
 #   ../shared/tools/netguard bench/dds/run_pingpong.sh [BUILD_DIR]     (default BUILD_DIR: build)
 #   N=5000 RATE=1000 bench/dds/run_pingpong.sh build-fastdds
@@ -18,7 +21,9 @@ N="${N:-5000}"
 RATE="${RATE:-1000}"
 SIZE=84
 
+raw="$bdir/bin/raw_fastdds_pingpong"
 [ -x "$bin" ] || { echo "run_pingpong: $bin not built (cmake --build $bdir --target bench_pingpong)" >&2; exit 2; }
+[ -x "$raw" ] || { echo "run_pingpong: $raw not built (cmake --build $bdir --target raw_fastdds_pingpong)" >&2; exit 2; }
 command -v ddsperf >/dev/null || { echo "run_pingpong: ddsperf not found (cyclonedds-tools)" >&2; exit 2; }
 
 tmp="$(mktemp -d)"
@@ -77,19 +82,30 @@ read -r dp_count dp_median dp_p99 < <(awk '
   }' "$tmp/ddsperf-ping.log")
 echo "ddsperf: $dp_count round trips, median ${dp_median} us, p99 ${dp_p99} us"
 
-echo "== bench_pingpong -n $N --rate $RATE (domain $bench_domain)"
+echo "== raw_fastdds_pingpong -n $N --rate $RATE (domain $bench_domain)"
 status=0
+"$raw" -n "$N" --rate "$RATE" --domain "$bench_domain" | tee "$tmp/raw.log" || status=$?
+read -r raw_median raw_p99 < <(awk '/^RESULT /{ for (i = 2; i <= NF; i++) { split($i, kv, "=");
+  if (kv[1] == "median_us") m = kv[2]; if (kv[1] == "p99_us") p = kv[2] } } END { print (m == "" ? "nan" : m), (p == "" ? "nan" : p) }' "$tmp/raw.log")
+
+echo "== bench_pingpong -n $N --rate $RATE, listener path (domain $bench_domain)"
 "$bin" -n "$N" --rate "$RATE" --domain "$bench_domain" | tee "$tmp/bench.log" || status=$?
+echo "== bench_pingpong -n $N --rate $RATE, waitset path (domain $bench_domain)"
+"$bin" -n "$N" --rate "$RATE" --domain "$bench_domain" --path waitset --pair cyclone:cyclone --pair fastdds:fastdds \
+  | tee -a "$tmp/bench.log" || status=$?
 
 echo
-echo "| pair (ping->pong) | samples | lost | RTT median [us] | RTT p99 [us] | median / ddsperf | p99 / ddsperf |"
-echo "| --- | --- | --- | --- | --- | --- | --- |"
-awk -v dm="$dp_median" -v dp="$dp_p99" '
+echo "| run (ping->pong/path) | samples | lost | RTT median [us] | RTT p99 [us] | reference | median / ref | p99 / ref |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
+awk -v dm="$dp_median" -v dp="$dp_p99" -v rm="$raw_median" -v rp="$raw_p99" '
   function val(k,   i, kv) { for (i = 2; i <= NF; i++) { split($i, kv, "="); if (kv[1] == k) return kv[2] } return "" }
   function ratio(a, b) { return (b + 0 > 0) ? sprintf("%.2f", a / b) : "n/a" }
   /^RESULT / {
-    printf "| %s | %s | %s | %s | %s | %s | %s |\n", val("pair"), val("samples"), val("lost"),
-      val("median_us"), val("p99_us"), ratio(val("median_us"), dm), ratio(val("p99_us"), dp)
+    pair = val("pair"); cyc = (pair ~ /^cyclone/)
+    ref = cyc ? "ddsperf" : "fastdds-raw"; m = cyc ? dm : rm; p = cyc ? dp : rp
+    printf "| %s | %s | %s | %s | %s | %s | %s | %s |\n", pair, val("samples"), val("lost"),
+      val("median_us"), val("p99_us"), ref, ratio(val("median_us"), m), ratio(val("p99_us"), p)
   }' "$tmp/bench.log"
-echo "| ddsperf ping/pong (Cyclone) | $dp_count | - | $dp_median | $dp_p99 | 1.00 | 1.00 |"
+echo "| ddsperf ping/pong (Cyclone) | $dp_count | - | $dp_median | $dp_p99 | - | 1.00 | 1.00 |"
+echo "| fastdds-raw (Fast DDS API alone) | $N | - | $raw_median | $raw_p99 | - | 1.00 | 1.00 |"
 exit "$status"

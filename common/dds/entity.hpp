@@ -89,7 +89,7 @@ class Reader {
   virtual QosProfile effective_qos() const = 0;
 
   /// take() with the sample's info (readers that have none leave `info` default).
-  virtual bool take(T& out, SampleInfo& info) {
+  virtual bool take_with_info(T& out, SampleInfo& info) {
     info = {};
     return take(out);
   }
@@ -99,7 +99,7 @@ class Reader {
     (void)timeout;
     return take(out);
   }
-  virtual ReaderStats stats() const { return {}; }
+  virtual ReaderStats reader_stats() const { return {}; }
 };
 
 }  // namespace dcalnet::dds

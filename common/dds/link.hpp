@@ -180,6 +180,7 @@ class ImpairedReader final : public Reader<T> {
   }
   void on_event(EventHandler handler) override { inner_->on_event(std::move(handler)); }
   QosProfile effective_qos() const override { return inner_->effective_qos(); }
+  ReaderStats reader_stats() const override { return inner_->reader_stats(); }
 
   /// Lockstep: waits until the inner reader delivered a sample with seq >= `seq` (so its fate is
   /// decided, lost or queued). True if it did within the timeout.

@@ -12,18 +12,18 @@
 // Contract (implemented once, in endpoint.cpp, for every driver; tests/dds/test_contract.cpp
 // checks it on each):
 //  - Events raised before on_event() is called (e.g. "matched" during creation) are queued (up to
-//    64; more are counted in stats().events_dropped and logged) and replayed to the first handler;
+//    64; more are counted in reader_stats().events_dropped and logged) and replayed to the first handler;
 //    on_data() first delivers the samples already received, then each new one.
 //  - Handlers of one entity never run concurrently; they run on the driver's listener thread (or,
 //    handing over earlier samples/events, on the thread that installed them). They must not call
 //    on_event()/on_data() of the same entity or destroy it, and should return quickly. A handler
-//    that throws is logged (rate-limited) and counted (stats().handler_errors); delivery goes on.
+//    that throws is logged (rate-limited) and counted (reader_stats().handler_errors); delivery goes on.
 //  - Use either a data handler or take()/wait_take() on one reader: samples go to whichever gets
 //    them first.
 //  - take()/on_data() deliver one instance's samples in arrival order (different instances may
 //    interleave differently); dispose/unregister notifications are skipped; malformed samples (a
 //    vector longer than its Eigen bound, an enum octet out of range, an inconsistent table chunk)
-//    are skipped, counted (stats().malformed) and logged, rate-limited.
+//    are skipped, counted (reader_stats().malformed) and logged, rate-limited.
 //  - wait_for_readers()/wait_for_writers() wake on the matched events (no polling).
 //  - Incompatible-QoS events name the policy as in the DDS spec ("RELIABILITY", "DURABILITY", ...).
 //  - Destroy writers and readers before the participant that made them.
@@ -72,7 +72,7 @@ class TypedReader final : public Reader<T> {
   TypedReader(driver::ParticipantDriver& p, const std::string& topic, const QosProfile& qos)
       : core_(p, type_info<T>(), topic, qos) {}
   bool take(T& out) override { return core_.take(&out, nullptr); }
-  bool take(T& out, SampleInfo& info) override { return core_.take(&out, &info); }
+  bool take_with_info(T& out, SampleInfo& info) override { return core_.take(&out, &info); }
   bool wait_take(T& out, std::chrono::nanoseconds timeout) override {
     return core_.wait_take(&out, nullptr, timeout);
   }
@@ -95,7 +95,7 @@ class TypedReader final : public Reader<T> {
   }
   void on_event(EventHandler handler) override { core_.on_event(std::move(handler)); }
   QosProfile effective_qos() const override { return core_.effective_qos(); }
-  ReaderStats stats() const override { return core_.stats(); }
+  ReaderStats reader_stats() const override { return core_.stats(); }
 
  private:
   detail::ReaderCore core_;
@@ -120,7 +120,7 @@ class AnyReader {
   bool wait_for_writers(int n, std::chrono::milliseconds timeout) const { return core_.wait_for_writers(n, timeout); }
   void on_event(EventHandler handler) { core_.on_event(std::move(handler)); }
   QosProfile effective_qos() const { return core_.effective_qos(); }
-  ReaderStats stats() const { return core_.stats(); }
+  ReaderStats reader_stats() const { return core_.stats(); }
 
  private:
   const TypeInfo& type_;

@@ -97,7 +97,7 @@ TEST_P(Contract, EventsBeforeTheHandlerAreReplayedInOrderUpToTheBound) {
   r->on_event([&](const dds::Event& e) { log.add(e); });
   ASSERT_TRUE(log.wait(dds::detail::EntityCore::kMaxPendingEvents));
   const auto events = log.snapshot();
-  const auto stats = r->stats();
+  const auto stats = r->reader_stats();
   EXPECT_GT(stats.events_dropped, 0U) << "more events than the queue holds came before the handler";
   // The replayed events are the first ones, in order: the matched event, then deadline counts
   // that only grow.
@@ -136,7 +136,7 @@ TEST_P(Contract, OnDataHandsOverEarlierSamplesThenNewOnesInOrderWhileSamplesKeep
   const auto got = seqs.snapshot();
   for (std::uint64_t k = 0; k < kCount; ++k) ASSERT_EQ(got[k], k) << "in order, none lost";
   EXPECT_FALSE(overlapped) << "two handler calls ran at once";
-  EXPECT_EQ(r->stats().delivered, kCount);
+  EXPECT_EQ(r->reader_stats().delivered, kCount);
 }
 
 TEST_P(Contract, AThrowingHandlerIsCountedAndDeliveryGoesOn) {
@@ -159,7 +159,7 @@ TEST_P(Contract, AThrowingHandlerIsCountedAndDeliveryGoesOn) {
   for (std::uint64_t k = 0; k < 10; ++k) ASSERT_TRUE(w->write(state(k)));
   ASSERT_TRUE(seqs.wait(10));
   EXPECT_EQ(seqs.snapshot(), (std::vector<std::uint64_t>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
-  EXPECT_EQ(r->stats().handler_errors, 5U);
+  EXPECT_EQ(r->reader_stats().handler_errors, 5U);
   EXPECT_GE(events.load(), 1);  // the matched event reached the handler (which threw)
 }
 
@@ -188,8 +188,8 @@ TEST_P(Contract, MalformedSamplesAreSkippedAndCountedOnBothPaths) {
   dds::HeartbeatMsg m;
   while (polled->take(m)) taken.push_back(m.counter);
   EXPECT_EQ(taken, (std::vector<std::uint64_t>{0, 1, 3, 5}));
-  EXPECT_EQ(polled->stats().malformed, 2U);
-  EXPECT_EQ(listened->stats().malformed, 2U);
+  EXPECT_EQ(polled->reader_stats().malformed, 2U);
+  EXPECT_EQ(listened->reader_stats().malformed, 2U);
 }
 
 TEST_P(Contract, WaitTakeDeliversOnTheCallersThreadAndTimesOut) {
@@ -250,7 +250,7 @@ TEST_P(Contract, SampleInfoNamesTheWriterAndItsTimestamp) {
   dds::JointStateMsg s;
   dds::SampleInfo i;
   for (int tries = 0; info.size() < 3 && tries < 1000; ++tries) {
-    if (r->take(s, i)) info[s.seq] = i;
+    if (r->take_with_info(s, i)) info[s.seq] = i;
     else std::this_thread::sleep_for(1ms);
   }
   const auto after = wall_ns();
