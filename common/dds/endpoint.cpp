@@ -36,53 +36,35 @@ void EntityCore::status(const Event& e) {
       pending_.push_back(e);
     }
   }
-  kick();
+  run(event_lane_, [this] { dispatch_events(); });
 }
 
-void EntityCore::data_available() { kick(); }
-
-void EntityCore::kick() {
-  // The first notifier of an idle entity becomes the runner; later ones only count themselves.
-  // The runner clears the count only if nothing arrived during its last pass, so a notification
-  // is never left behind (it either finds the count non-zero and a runner that will look again,
-  // or zero and runs itself).
-  if (work_.fetch_add(1, std::memory_order_acq_rel) != 0) return;
-  std::uint32_t seen = 1;
+void EntityCore::dispatch_events() {
+  if (!event_handler_) return;
   for (;;) {
-    dispatch();
-    if (work_.compare_exchange_strong(seen, 0, std::memory_order_acq_rel, std::memory_order_acquire)) return;
-  }
-}
-
-void EntityCore::dispatch() {
-  std::lock_guard run(handler_m_);
-  if (event_handler_) {
-    for (;;) {
-      std::deque<Event> batch;
-      std::uint64_t dropped = 0;
-      {
-        std::lock_guard lk(m_);
-        batch.swap(pending_);
-        std::swap(dropped, unreported_drops_);
-      }
-      if (dropped > 0)
-        spdlog::warn("dds[{}]: {} status events on '{}' came before on_event() beyond the first {} "
-                     "and were dropped", backend_name(), dropped, topic_, kMaxPendingEvents);
-      if (batch.empty()) break;
-      for (const Event& e : batch) guarded("event", [&] { event_handler_(e); });
+    std::deque<Event> batch;
+    std::uint64_t dropped = 0;
+    {
+      std::lock_guard lk(m_);
+      batch.swap(pending_);
+      std::swap(dropped, unreported_drops_);
     }
+    if (dropped > 0)
+      spdlog::warn("dds[{}]: {} status events on '{}' came before on_event() beyond the first {} "
+                   "and were dropped", backend_name(), dropped, topic_, kMaxPendingEvents);
+    if (batch.empty()) return;
+    for (const Event& e : batch) guarded("event", [&] { event_handler_(e); });
   }
-  deliver_data();
 }
 
 void EntityCore::on_event(EventHandler handler) {
   {
-    std::lock_guard run(handler_m_);
+    std::lock_guard lane(event_lane_.m);
     event_handler_ = std::move(handler);
     std::lock_guard lk(m_);
     has_handler_ = static_cast<bool>(event_handler_);  // without one: queue again, bounded
   }
-  kick();  // replay what came before, here or in the runner now active
+  run(event_lane_, [this] { dispatch_events(); });  // replay what came before
 }
 
 int EntityCore::matched_now() const {
@@ -143,7 +125,11 @@ ReaderCore::ReaderCore(driver::ParticipantDriver& p, const TypeInfo& type, const
     : EntityCore(p.backend(), type, topic), drain_(type) {
   driver_ = p.create_reader(type, topic, qos, *this);
   ready_.store(driver_.get(), std::memory_order_release);
-  kick();  // anything that arrived while the driver was being created
+  data_available();  // anything that arrived while the driver was being created
+}
+
+void ReaderCore::data_available() {
+  run(data_lane_, [this] { deliver_data(); });
 }
 
 ReaderCore::~ReaderCore() {
@@ -198,11 +184,11 @@ bool ReaderCore::wait_take(void* out, SampleInfo* info, std::chrono::nanoseconds
 
 void ReaderCore::on_data(DataHandler handler, bool with_info) {
   {
-    std::lock_guard run(handler_m_);
+    std::lock_guard lane(data_lane_.m);
     data_handler_ = std::move(handler);
     with_info_ = with_info;
   }
-  kick();  // the samples that came before, here or in the runner now active
+  data_available();  // the samples that came before, here or in the runner now active
 }
 
 void ReaderCore::deliver_data() {

@@ -2,13 +2,16 @@
 // The contract of participant.hpp, implemented once for every driver: WriterCore and ReaderCore
 // sit between the typed Writer<T>/Reader<T> and a vendor's WriterDriver/ReaderDriver.
 //
-// Dispatch. Status events and data-available notifications from the driver are queued and
-// handed to the handlers by one thread at a time — whichever thread found the entity idle (the
-// vendor's listener thread as a rule; the caller's thread when on_data()/on_event() hand over
-// what came earlier). A notification that finds a run in progress only counts itself and
-// returns, so a vendor thread never blocks on a user's lock or handler (Fast DDS calls listeners
-// with its entity lock held: blocking there deadlocked against a user thread calling into it),
-// and the running thread goes round again before it stops, so nothing is stranded.
+// Dispatch. Two lanes per entity, status events and data, each handed to its handler by one
+// thread at a time — whichever thread found the lane idle: for data the vendor's data-available
+// thread (or the caller's thread when on_data() hands over what came earlier), for events the
+// thread that raised the event (or the caller's, in on_event()). A notification that finds its
+// lane running only counts itself and returns, so a vendor thread never blocks on a user's lock
+// or handler (Fast DDS calls listeners with its entity lock held: blocking there deadlocked
+// against a user thread calling into it), and the running thread goes round again before it
+// stops, so nothing is stranded. Samples are taken only on the data lane: taking from inside a
+// status callback re-enters the vendor's history update (Fast DDS 2.9 then fails an assertion in
+// DataReaderInstance::update_state).
 // Events raised before on_event() are kept (up to kMaxPendingEvents; any beyond are counted and
 // reported once, when the handler arrives) and replayed to the first handler. Samples wait in
 // the vendor's reader cache until on_data() or take().
@@ -66,14 +69,30 @@ class EntityCore : public driver::Listener {
 
   // driver::Listener
   void status(const Event& e) override;
-  void data_available() override;
+  void data_available() override {}  ///< readers override
 
  protected:
   ~EntityCore() = default;
-  /// Runs dispatch() until no notification is left (one runner at a time, see above).
-  void kick();
-  /// Readers: hand available samples to the data handler (called by the runner, handler_m_ held).
-  virtual void deliver_data() {}
+  /// One thread at a time runs a lane's pass until no notification is left (see above).
+  struct Lane {
+    std::atomic<std::uint32_t> work{0};  ///< notifications since the runner last looked
+    std::mutex m;                        ///< held by the runner; guards the lane's handler
+  };
+  template <class Pass>
+  void run(Lane& lane, Pass pass) {
+    // The first notifier of an idle lane becomes its runner; later ones only count themselves.
+    // The runner clears the count only if nothing arrived during its last pass, so a
+    // notification is never left behind.
+    if (lane.work.fetch_add(1, std::memory_order_acq_rel) != 0) return;
+    std::uint32_t seen = 1;
+    for (;;) {
+      {
+        std::lock_guard lk(lane.m);
+        pass();
+      }
+      if (lane.work.compare_exchange_strong(seen, 0, std::memory_order_acq_rel, std::memory_order_acquire)) return;
+    }
+  }
   /// Calls f under the exception policy (what: "data" | "event").
   template <class F>
   void guarded(const char* what, F&& f) {
@@ -88,16 +107,15 @@ class EntityCore : public driver::Listener {
   void report_handler_error(const char* what, const char* message);
   const char* backend_name() const;
 
-  std::mutex handler_m_;  ///< held by the runner while it calls handlers; guards the handlers
+  Lane data_lane_;  ///< readers: samples to the data handler
 
  private:
-  void dispatch();
+  void dispatch_events();
+  Lane event_lane_;
 
   Backend backend_;
   const TypeInfo& type_;
   std::string topic_;
-
-  std::atomic<std::uint32_t> work_{0};  ///< notifications since the runner last looked
 
   mutable std::mutex m_;  ///< guards pending_ and matched_; never held while calling out
   mutable std::condition_variable matched_cv_;
@@ -105,7 +123,7 @@ class EntityCore : public driver::Listener {
   int matched_ = -1;  ///< -1: no matched event yet
   bool has_handler_ = false;
   std::uint64_t unreported_drops_ = 0;
-  EventHandler event_handler_;  ///< guarded by handler_m_
+  EventHandler event_handler_;  ///< guarded by event_lane_.m
   std::atomic<std::uint64_t> events_dropped_{0};
   RateLimit handler_errors_;
 };
@@ -141,16 +159,17 @@ class ReaderCore final : public EntityCore {
   bool wait_for_writers(int n, std::chrono::milliseconds timeout) const;
   QosProfile effective_qos() const;
   ReaderStats stats() const;
+  void data_available() override;
 
  private:
-  void deliver_data() override;
+  void deliver_data();  ///< the data lane's pass
   bool take_locked(void* out, SampleInfo* info);
 
   std::mutex take_m_;  ///< serialises the driver's take()/wait_for_data()
   AnySample drain_;    ///< the runner's sample buffer (capacity reused)
   SampleInfo drain_info_;
-  DataHandler data_handler_;  ///< guarded by handler_m_
-  bool with_info_ = false;    ///< guarded by handler_m_
+  DataHandler data_handler_;  ///< guarded by data_lane_.m
+  bool with_info_ = false;    ///< guarded by data_lane_.m
   std::atomic<std::uint64_t> delivered_{0};
   RateLimit malformed_, take_errors_;
   std::atomic<driver::ReaderDriver*> ready_{nullptr};  ///< set once the driver exists

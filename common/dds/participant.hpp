@@ -14,10 +14,12 @@
 //  - Events raised before on_event() is called (e.g. "matched" during creation) are queued (up to
 //    64; more are counted in reader_stats().events_dropped and logged) and replayed to the first handler;
 //    on_data() first delivers the samples already received, then each new one.
-//  - Handlers of one entity never run concurrently; they run on the driver's listener thread (or,
-//    handing over earlier samples/events, on the thread that installed them). They must not call
-//    on_event()/on_data() of the same entity or destroy it, and should return quickly. A handler
-//    that throws is logged (rate-limited) and counted (reader_stats().handler_errors); delivery goes on.
+//  - An entity's data handler calls never overlap, nor do its event handler calls (a data and an
+//    event handler may run at the same time). Data handlers run on the driver's data-available
+//    thread, event handlers on the thread that raised the event (or, handing over earlier
+//    samples/events, on the thread that installed them). They must not call on_event()/on_data()
+//    of the same entity or destroy it, and should return quickly. A handler that throws is logged
+//    (rate-limited) and counted (reader_stats().handler_errors); delivery goes on.
 //  - Use either a data handler or take()/wait_take() on one reader: samples go to whichever gets
 //    them first.
 //  - take()/on_data() deliver one instance's samples in arrival order (different instances may
