@@ -51,6 +51,8 @@ inline void fill_link_stats(LinkStatsMsg& out, const linkemu::LinkStatsCollector
   out.lost = c.lost();
   out.duplicated = c.duplicated();
   out.reordered = c.reordered();
+  out.foreign = c.foreign();
+  out.bad_stamps = c.bad_stamps();
   const auto& h = c.latency();
   out.latency_p50_us = h.quantile_ns(0.50) * 1e-3;
   out.latency_p90_us = h.quantile_ns(0.90) * 1e-3;
