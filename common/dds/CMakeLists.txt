@@ -1,14 +1,14 @@
 # The DDS adapter.
 #   dcalnet_dds_api      vendor-free: QoS/transport YAML loaders, backend and event names, wire helpers
 #   dcalnet_dds_cyclone  Cyclone DDS 0.10 C API backend (backends/cyclone/)
-#   dcalnet_dds_fastdds  Fast DDS 2.9 backend (backends/fastdds/, engineer D), if present
+#   dcalnet_dds_fastdds  Fast DDS 2.9 backend (backends/fastdds/), if present
 #   dcalnet_dds          dcalnet::dds — Participant::create dispatching to the backends
 # Each backend keeps its generated code and include directory on its own targets (ENVIRONMENT.md
 # pitfalls 2 and 3) and is linked PRIVATE, so no vendor header reaches a service.
 
 add_library(dcalnet_dds_api STATIC names.cpp qos.cpp transport.cpp wire.cpp)
 add_library(dcalnet::dds_api ALIAS dcalnet_dds_api)
-target_link_libraries(dcalnet_dds_api PUBLIC dcalnet::core yaml-cpp spdlog::spdlog)
+target_link_libraries(dcalnet_dds_api PUBLIC dcalnet::core dcalnet::config yaml-cpp spdlog::spdlog)
 dcalnet_set_warnings(dcalnet_dds_api)
 
 # OFF builds without the Fast DDS backend even when its folder exists (its factory is then a stub).

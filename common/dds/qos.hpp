@@ -1,7 +1,8 @@
 #pragma once
 // QoS profiles, every field explicit (no "vendor default"), mapped identically to both vendors.
-// Loaded from deploy/qos/*.yaml: a file holds named profiles; an unknown field or value is a
-// QosError naming file, profile and key.
+// Loaded from deploy/qos/*.yaml through the configuration layer (common/config; schema in qos.cpp,
+// reference in docs/CONFIG.md): a file holds named profiles; an unknown field or bad value is a
+// QosError "file:line: profiles.<name>.<key> = 'value': reason".
 //
 // File format (deploy/qos/dcalnet.yaml is the system's file):
 //   profiles:
@@ -59,6 +60,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "config/config.hpp"
+
 namespace dcalnet::dds {
 
 struct QosProfile {
@@ -84,9 +87,10 @@ struct QosProfile {
   bool operator==(const QosProfile&) const = default;
 };
 
-class QosError : public std::runtime_error {
+class QosError : public config::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using config::Error::Error;
+  explicit QosError(const config::Error& e) : config::Error(e) {}
 };
 
 /// All profiles of a YAML file, by name. Every profile must set every field.
@@ -97,5 +101,8 @@ QosProfile load_qos_profile(const std::filesystem::path& file, const std::string
 /// Throws QosError (naming `where` and the key) if p breaks a rule of the loader above; the
 /// backends call it before creating an entity from a profile built in code.
 void validate(const QosProfile& p, const std::string& where = "QosProfile");
+
+/// `dcalnet check` and docs/CONFIG.md: the QoS kind of file.
+config::Kind qos_kind();
 
 }  // namespace dcalnet::dds

@@ -1,4 +1,4 @@
-// Transport profile loader (deploy/dds/*.yaml):
+// Transport profile loader (deploy/dds/*.yaml), declared with the configuration layer:
 //   transport:
 //     interfaces: [lo]                  # Cyclone NetworkInterface names
 //     interface_addresses: [127.0.0.1]  # Fast DDS UDPv4 whitelist
@@ -7,52 +7,71 @@
 //     shared_memory: false
 //     max_participants_per_host: 32
 //     honour_user_config: true
-// Every key is required; an unknown key or bad value is an error naming file and key.
+// Every key is required; an unknown key or bad value is a TransportError (file, line, key, value).
 #include "dds/transport.hpp"
 
 #include <arpa/inet.h>
 
-#include "dds/yaml_util.hpp"
-
 namespace dcalnet::dds {
 namespace {
 
-using Map = detail::StrictMap<TransportError>;
+struct TransportFile {
+  TransportConfig transport;
+};
 
-bool is_ipv4(const std::string& s) {
+std::string ipv4_rule(const std::string& s) {
   in_addr a{};
-  return inet_pton(AF_INET, s.c_str(), &a) == 1;
+  return inet_pton(AF_INET, s.c_str(), &a) == 1 ? "" : "not an IPv4 address";
+}
+
+const config::Schema<TransportFile>& file_schema() {
+  static const config::Schema<TransportFile> s = [] {
+    using T = TransportConfig;
+    config::Schema<T> t("the transport");
+    t.texts("interfaces", &T::interfaces).non_empty().required().doc("Cyclone's NetworkInterface names.");
+    t.texts("interface_addresses", &T::interface_addresses).non_empty().rule("IPv4 addresses", ipv4_rule)
+        .required().doc("Fast DDS's UDPv4 whitelist.");
+    t.texts("peers", &T::peers).rule("IPv4 addresses", ipv4_rule).required()
+        .doc("Unicast discovery peers (may be empty with multicast).");
+    t.boolean("multicast", &T::multicast).required().doc("Multicast discovery.");
+    t.boolean("shared_memory", &T::shared_memory).required()
+        .doc("Fast DDS shared-memory transport (segments cleaned on exit and start).");
+    // Cyclone's MaxAutoParticipantIndex and Fast DDS's maxInitialPeersRange; each index is a port.
+    t.integer("max_participants_per_host", &T::max_participants_per_host).ge(1).le(120)
+        .why("each participant index takes a port pair; 120 stays inside one domain's port range.")
+        .required().doc("Participants one host may run.");
+    t.boolean("honour_user_config", &T::honour_user_config).required()
+        .doc("Respect a user's CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE (with a warning).");
+    t.check([](const T& v, const config::Check& c) {
+      if (v.peers.empty() && !v.multicast)
+        c.fail("peers", "[]", "is empty and multicast is false: nothing could be discovered");
+    });
+    config::Schema<TransportFile> f("a transport file");
+    f.sub("transport", &TransportFile::transport, t).required();
+    return f;
+  }();
+  return s;
 }
 
 }  // namespace
 
 TransportConfig load_transport(const std::filesystem::path& file) {
-  const YAML::Node root = detail::load_yaml_file<TransportError>(file);
-  const Map top(root, file, "top level");
-  top.reject_unknown({"transport"});
-  const Map m(top.required("transport"), file, "transport");
-  m.reject_unknown({"interfaces", "interface_addresses", "peers", "multicast", "shared_memory",
-                    "max_participants_per_host", "honour_user_config"});
-  TransportConfig t;
-  t.interfaces = m.string_list("interfaces");
-  t.interface_addresses = m.string_list("interface_addresses");
-  t.peers = m.string_list("peers");
-  t.multicast = m.boolean("multicast");
-  t.shared_memory = m.boolean("shared_memory");
-  // Cyclone's MaxAutoParticipantIndex and Fast DDS's maxInitialPeersRange; each index is a port.
-  t.max_participants_per_host = static_cast<int>(m.integer("max_participants_per_host", 1, 120));
-  t.honour_user_config = m.boolean("honour_user_config");
+  TransportFile f;
+  try {
+    config::decode(file_schema(), config::Document::load(file), f);
+  } catch (const config::Error& e) {
+    throw TransportError(e);
+  }
+  return f.transport;
+}
 
-  if (t.interfaces.empty()) m.fail("interfaces", "must name at least one interface");
-  if (t.interface_addresses.empty())
-    m.fail("interface_addresses", "must name at least one IPv4 address");
-  for (const auto& a : t.interface_addresses)
-    if (!is_ipv4(a)) m.fail("interface_addresses", "'" + a + "' is not an IPv4 address");
-  for (const auto& p : t.peers)
-    if (!is_ipv4(p)) m.fail("peers", "'" + p + "' is not an IPv4 address");
-  if (t.peers.empty() && !t.multicast)
-    m.fail("peers", "is empty and multicast is false: nothing could be discovered");
-  return t;
+config::Kind transport_kind() {
+  return config::make_kind<TransportFile>(
+      "transport", "DDS transport profiles", "`deploy/dds/*.yaml`",
+      "Where DDS traffic may go. `loopback.yaml` (the default) keeps every byte on 127.0.0.1; a "
+      "multi-host deployment names its interfaces and peers (`example-multihost.yaml`).",
+      file_schema(), [] { return TransportFile{}; },
+      [](const std::filesystem::path& p) { (void)load_transport(p); });
 }
 
 }  // namespace dcalnet::dds

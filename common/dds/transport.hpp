@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "config/config.hpp"
+
 namespace dcalnet::dds {
 
 struct TransportConfig {
@@ -21,13 +23,18 @@ struct TransportConfig {
   bool honour_user_config = true;      ///< respect CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE
 };
 
-/// A bad transport file (message names file and key).
-class TransportError : public std::runtime_error {
+/// A bad transport file: "file:line: transport.<key> = 'value': reason" (a config::Error).
+class TransportError : public config::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using config::Error::Error;
+  explicit TransportError(const config::Error& e) : config::Error(e) {}
 };
 
-/// Loads a deployment transport profile (deploy/dds/*.yaml); errors (TransportError) name file and key.
+/// Loads a deployment transport profile (deploy/dds/*.yaml; schema in transport.cpp, reference in
+/// docs/CONFIG.md); TransportError on any bad key or value.
 TransportConfig load_transport(const std::filesystem::path& file);
+
+/// `dcalnet check` and docs/CONFIG.md: the transport kind of file.
+config::Kind transport_kind();
 
 }  // namespace dcalnet::dds

@@ -1,17 +1,13 @@
-// Strict YAML experiment parsing (same rules as scenarios): every map is checked for unknown and
-// duplicate keys, every scalar for type and range; errors name file, dotted key and value.
+// The experiment schema, declared once (common/config), and the environment's defaults. Decoding,
+// validation of experiments edited in code (the launcher's overrides), the resolved YAML every
+// service reads and the reference in docs/CONFIG.md all come from it.
 #include "experiment/experiment.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <charconv>
-#include <cmath>
 #include <cstdlib>
-#include <fstream>
-#include <initializer_list>
 #include <set>
-#include <sstream>
 
 #include "linkemu/link_config.hpp"
 
@@ -25,157 +21,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string compose(const std::string& file, const std::string& key, const std::string& value,
-                    const std::string& what) {
-  std::string s = file.empty() ? std::string("<experiment>") : file;
-  if (!key.empty()) s += ": " + key + " = '" + value + "'";
-  return s + ": " + what;
-}
-
-std::string fmt_double(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip form
-  return std::string(buf, r.ptr);
-}
-
-std::string node_text(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return "null";
-  if (n.IsScalar()) return n.Scalar();
-  YAML::Emitter e;
-  e << YAML::Flow << n;
-  return e.c_str();
-}
-
-std::string line_of(const YAML::Node& n) {
-  const auto m = n.Mark();
-  if (m.is_null()) return "";
-  return " (line " + std::to_string(m.line + 1) + ")";
-}
-
-std::string join(const std::string& path, const std::string& k) {
-  return path.empty() ? k : path + "." + k;
-}
-
-template <typename Range>
-std::string list_of(const Range& r) {
-  std::string s;
-  for (const auto& x : r) s += (s.empty() ? "" : ", ") + std::string(x);
-  return s;
-}
+using config::Schema;
 
 template <typename Range>
 bool contains(const Range& r, std::string_view v) {
   return std::find(std::begin(r), std::end(r), v) != std::end(r);
 }
 
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& key, const YAML::Node& n, const std::string& why) const {
-    throw ExperimentError(file_, key, node_text(n), why + line_of(n));
-  }
-
-  void check_map(const YAML::Node& n, const std::string& path,
-                 std::initializer_list<std::string_view> allowed) const {
-    if (!n.IsMap()) fail(path.empty() ? "(document)" : path, n, "expected a map");
-    std::set<std::string> seen;
-    for (auto it = n.begin(); it != n.end(); ++it) {
-      if (!it->first.IsScalar()) fail(join(path, "?"), it->first, "keys must be plain names");
-      const std::string k = it->first.Scalar();
-      if (!contains(allowed, k))
-        fail(join(path, k), it->second, "unknown key (allowed here: " + list_of(allowed) + ")");
-      if (!seen.insert(k).second) fail(join(path, k), it->second, "key given twice");
-    }
-  }
-
-  double number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, n, "expected a number");
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, n, "expected a number");
-    }
-    if (!std::isfinite(v)) fail(key, n, "must be finite");
-    return v;
-  }
-  double positive(const YAML::Node& n, const std::string& key) const {
-    const double v = number(n, key);
-    if (!(v > 0.0)) fail(key, n, "must be > 0");
-    return v;
-  }
-  double non_negative(const YAML::Node& n, const std::string& key) const {
-    const double v = number(n, key);
-    if (!(v >= 0.0)) fail(key, n, "must be >= 0");
-    return v;
-  }
-
-  std::uint64_t unsigned_int(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, n, "expected a non-negative integer");
-    const std::string& s = n.Scalar();
-    std::uint64_t v = 0;
-    auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size())
-      fail(key, n, "expected a non-negative integer");
-    return v;
-  }
-  /// An integer in [lo, hi].
-  std::int64_t integer(const YAML::Node& n, const std::string& key, std::int64_t lo,
-                       std::int64_t hi) const {
-    if (!n.IsScalar()) fail(key, n, "expected an integer");
-    const std::string& s = n.Scalar();
-    std::int64_t v = 0;
-    auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size())
-      fail(key, n, "expected an integer");
-    if (v < lo || v > hi)
-      fail(key, n, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return v;
-  }
-
-  bool boolean(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, n, "expected true or false");
-    const std::string& s = n.Scalar();
-    if (s == "true") return true;
-    if (s == "false") return false;
-    fail(key, n, "expected true or false");
-  }
-
-  std::string text(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, n, "expected a string");
-    return n.Scalar();
-  }
-
-  template <typename Range>
-  std::string one_of(const YAML::Node& n, const std::string& key, const Range& allowed) const {
-    const std::string s = text(n, key);
-    if (!contains(allowed, s)) fail(key, n, "must be one of " + list_of(allowed));
-    return s;
-  }
-
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-};
-
-const char* const kLaws[] = {"ecal", "dcal", "eccl", "dccl"};
-const char* const kModes[] = {"lockstep", "realtime"};
-
-/// A path from the file: absolute as given, else against `base`; normalised.
-fs::path resolve(const fs::path& base, const std::string& p) {
-  if (p.empty()) return {};
-  fs::path r = fs::path(p).is_absolute() ? fs::path(p) : base / p;
-  return r.lexically_normal();
-}
-
-fs::path absolute_dir_of(const fs::path& file_label) {
-  std::error_code ec;
-  fs::path abs = fs::absolute(file_label, ec);
-  if (ec) abs = file_label;
-  return abs.parent_path();
-}
+std::vector<std::string> backends() { return {std::begin(kBackends), std::end(kBackends)}; }
 
 ProcessSpec default_process(std::string_view name, const std::string& backend) {
   ProcessSpec p;
@@ -185,21 +38,273 @@ ProcessSpec default_process(std::string_view name, const std::string& backend) {
   return p;
 }
 
-void check_file(const std::string& file, const std::string& key, const fs::path& p,
-                const char* what) {
+/// Where an experiment's file-level rules fail: the file names a missing file.
+void check_file(const config::Check& c, const std::string& key, const fs::path& p, const char* what) {
   std::error_code ec;
-  if (!fs::is_regular_file(p, ec))
-    throw ExperimentError(file, key, p.string(), std::string("no such ") + what + " file");
+  if (!fs::is_regular_file(p, ec)) c.fail(key, p.string(), std::string("no such ") + what + " file (" + p.string() + ")");
+}
+
+Schema<ControllerPolicy> controller_schema() {
+  using C = ControllerPolicy;
+  Schema<C> s("the controller's policy");
+  s.integer("hold_periods", &C::hold_periods).ge(0).le(1'000'000).why("at most 1 000 000 periods a run.")
+      .doc("Without a new state, hold the last torque this many periods, then damp.");
+  s.number("damping", &C::damping).unit("N·m·s/rad").ge(0).le(1e4)
+      .why("10 kN·m·s/rad stops any direct-drive joint within a period; more is a typo.")
+      .doc("τ = −damping·x_v(last) once the hold is over.");
+  s.number("state_deadline_s", &C::state_deadline_s).unit("s").gt(0).le(10)
+      .why("a state later than 10 s is a stopped loop, not a late one.")
+      .doc("A state older than this is a deadline miss.");
+  return s;
+}
+
+Schema<PlantPolicy> plant_schema() {
+  using P = PlantPolicy;
+  Schema<P> s("the plant's policy");
+  s.moved("torque_limit", "moved to the scenario's arm.torque_limit (the one torque-saturation setting)");
+  s.integer("max_command_age_steps", &P::max_command_age_steps).ge(1).le(1'000'000)
+      .why("at most 1 000 000 periods a run.").doc("Commands older than this many steps are stale: rejected, counted.");
+  s.integer("safe_hold_after", &P::safe_hold_after).ge(1).le(1'000'000).why("as above.")
+      .doc("Periods without a valid command before the plant enters its safe hold.");
+  s.number("safe_hold_damping", &P::safe_hold_damping).unit("N·m·s/rad").ge(0).le(1e4)
+      .why("as the controller's damping.").doc("τ = −safe_hold_damping·q̇ in safe hold.");
+  s.number("lockstep_timeout_s", &P::lockstep_timeout_s).unit("s").gt(0).le(3600)
+      .why("an hour per step is a hung run.")
+      .doc("Lockstep: wait this long for command k, then declare it lost (emulated losses never wait).");
+  return s;
+}
+
+Schema<MonitorPolicy> monitor_schema() {
+  using M = MonitorPolicy;
+  Schema<M> s("the monitor's alarm thresholds");
+  s.number("drift", &M::drift).unit("kg·m²").gt(0).le(1e4).why("Θ itself is a few kg·m².")
+      .doc("|ΔΘ̂| over one dwell that raises the drift alarm.");
+  s.number("instability_e", &M::instability_e).unit("rad").gt(0).le(10)
+      .why("more than a turn and a half is beyond any tracking error.")
+      .doc("|e| that raises the instability alarm (the paper's cases track within ~0.05 rad).");
+  s.integer("deadline_misses", &M::deadline_misses).doc("Controller deadline misses that raise the deadline alarm (0 = off).");
+  s.number("link_loss_fraction", &M::link_loss_fraction).ge(0).le(1).why("a fraction.")
+      .doc("lost/(delivered+lost) on a link that raises the link alarm…");
+  s.integer("link_loss_min", &M::link_loss_min).doc("…once at least this many samples were lost.");
+  s.number("heartbeat_gap_s", &M::heartbeat_gap_s).unit("s").gt(0).le(3600).why("an hour of silence is an outage anyway.")
+      .doc("Heartbeat silence that raises the outage alarm.");
+  s.integer("status_every", &M::status_every).ge(1).le(1'000'000).why("at most 1 000 000 rows a run.")
+      .doc("Rows between AdaptationStatus samples (100 = 0.1 s at 1 kHz).");
+  return s;
+}
+
+Schema<ProcessSpec> process_schema() {
+  using P = ProcessSpec;
+  Schema<P> s("one service process");
+  s.text("backend", &P::backend).one_of(backends()).default_is("the experiment's `backend`")
+      .doc("DDS backend of this process.");
+  s.text("host", &P::host)
+      .rule("\"local\"", [](const std::string& h) { return h == "local" ? "" : "only \"local\" is implemented"; })
+      .doc("Where it runs.");
+  s.boolean("enabled", &P::enabled).default_is("`true` (telemetry: `false`)")
+      .doc("Run it; only telemetry may be disabled.");
+  s.boolean("restart", &P::restart).doc("Restart it when it exits abnormally.");
+  s.integer("max_restarts", &P::max_restarts).ge(0).le(1000).why("a process restarted 1000 times is broken.")
+      .doc("Restarts allowed before the run fails.");
+  s.texts("extra_args", &P::extra_args).doc("Appended to its command line (tests: fault injection).");
+  return s;
+}
+
+/// `scenario:` is a path (loaded and checked on its own, errors name that file) or the scenario
+/// itself as a map (errors name the experiment, keys start with "scenario.").
+config::Custom<Experiment>::Ops scenario_ops() {
+  config::Custom<Experiment>::Ops o;
+  o.type = "path or map";
+  o.allowed = "a scenario file, or a scenario";
+  o.decode = [](const YAML::Node& n, Experiment& e, const config::Context& c, const std::string& key) {
+    if (n.IsScalar()) {
+      if (n.Scalar().empty()) c.fail(key, n, "must name a scenario file");
+      e.scenario_file = config::Codec<fs::path>::parse(n, c, key);
+      std::error_code ec;
+      if (!fs::is_regular_file(e.scenario_file, ec))
+        c.fail(key, n, "no such scenario file (" + e.scenario_file.string() + ")");
+      try {
+        e.scenario = scenario::load_scenario(e.scenario_file);
+      } catch (const config::Error& err) {
+        // The bad value is in the scenario file: name it there, and say which experiment pulled it in.
+        throw ExperimentError(err.file(), err.line(), err.key(),
+                              err.has_value() ? std::optional<std::string>(err.value()) : std::nullopt,
+                              err.reason() + " (the scenario of " + c.file + ")");
+      }
+    } else if (n.IsMap()) {
+      e.scenario = scenario::decode_scenario(n, c, key, "scenario");
+    } else {
+      c.fail(key, n, "expected a scenario file path or a scenario map");
+    }
+    e.seed = e.scenario.seed;  // the default seed is the scenario's (`seed` is decoded after this)
+  };
+  o.validate = [](const Experiment& e, const config::Context& c, const std::string& key) {
+    scenario::schema().validate(e.scenario, c, key);
+  };
+  o.emit = [](YAML::Emitter& em, const Experiment& e) { scenario::emit(em, e.scenario); };
+  o.text = [](const Experiment& e) { return e.scenario_file.string(); };
+  return o;
+}
+
+config::Custom<Experiment>::Ops scenario_file_ops() {
+  config::Custom<Experiment>::Ops o;
+  o.type = "path";
+  o.allowed = "only beside an inline scenario";
+  o.decode = [](const YAML::Node& n, Experiment& e, const config::Context& c, const std::string& key) {
+    if (c.doc && c.doc->find("scenario").IsScalar())
+      c.fail(key, n, "only allowed beside an inline scenario (scenario: is a path here)");
+    e.scenario_file = config::Codec<fs::path>::parse(n, c, key);
+  };
+  o.emit = [](YAML::Emitter& em, const Experiment& e) { config::Codec<fs::path>::emit(em, e.scenario_file); };
+  o.text = [](const Experiment& e) { return e.scenario_file.string(); };
+  return o;
+}
+
+Schema<Experiment> build_schema() {
+  using E = Experiment;
+  Schema<E> s("an experiment");
+  s.text("name", &E::name).non_empty().default_is("the file's stem").doc("Names the run folder.");
+  s.custom("scenario_file", scenario_file_ops()).default_is("`\"\"`")
+      .doc("Where an inline scenario came from (the resolved file writes it).");
+  s.custom("scenario", scenario_ops()).required()
+      .doc("The scenario: a file (relative to this file's folder) or the scenario's keys inline.");
+  s.choice("law", &E::law,
+           {{"ecal", control::LawKind::ECAL}, {"dcal", control::LawKind::DCAL}, {"eccl", control::LawKind::ECCL},
+            {"dccl", control::LawKind::DCCL}})
+      .doc("The control law.");
+  s.choice("mode", &E::mode, {{"lockstep", Mode::Lockstep}, {"realtime", Mode::Realtime}})
+      .doc("lockstep: virtual time, deterministic; realtime: the plant ticks on the wall clock.");
+  s.text("backend", &E::backend).one_of(backends()).default_is("`cyclone`, or $DCALNET_DDS")
+      .doc("DDS backend of every process that names none (`--dds` overrides all).");
+
+  Schema<E> domains("the DDS domains");
+  domains.integer("control", &E::control_domain).ge(0).le(kMaxDomainId)
+      .why("the highest domain id the RTPS port mapping allows is 232.")
+      .default_is("`10`, or $DCALNET_CONTROL_DOMAIN").doc("Domain of the control loop (`--control-domain` overrides).");
+  domains.integer("telemetry", &E::telemetry_domain).ge(0).le(kMaxDomainId).why("as control.")
+      .default_is("`11`, or $DCALNET_TELEMETRY_DOMAIN").doc("Domain of telemetry; must differ from control.");
+  domains.check([](const E& e, const config::Check& c) {
+    if (e.control_domain == e.telemetry_domain)
+      c.fail("telemetry", std::to_string(e.telemetry_domain),
+             "must differ from domains.control (the control loop has a domain of its own)");
+  });
+  s.section("domains", domains);
+
+  Schema<E> dds("the DDS profiles");
+  dds.path("qos", &E::qos_file).non_empty().default_is("`qos/dcalnet.yaml` of the deploy folder")
+      .doc("QoS profiles file.");
+  dds.path("transport", &E::transport_file).non_empty().default_is("`dds/loopback.yaml` of the deploy folder")
+      .doc("Transport profile (where DDS traffic may go).");
+  s.section("dds", dds);
+
+  Schema<E> links("the emulated links");
+  links.path("file", &E::links_file).doc("Links file (`\"\"` = no impairment).");
+  links.text("state", &E::state_link).non_empty().doc("Link of the states (a name in the links file, or none).");
+  links.text("command", &E::command_link).non_empty().doc("Link of the commands.");
+  s.section("links", links);
+
+  s.integer("seed", &E::seed).default_is("the scenario's seed").doc("Seeds the link emulation.");
+  s.integer("robot_id", &E::robot_id).doc("Robot id carried in every sample.");
+  s.integer("table_chunk_rows", &E::table_chunk_rows).ge(1).le(100'000)
+      .why("a chunk must fit a DDS sample of a few MB (a row is about 100 B).")
+      .doc("Rows per DCAL table sample.");
+  s.number("discovery_timeout_s", &E::discovery_timeout_s).unit("s").gt(0).le(3600)
+      .why("an hour without discovery is a misconfiguration.")
+      .doc("How long services wait for their peers.");
+  s.sub("controller", &E::controller, controller_schema());
+  s.sub("plant", &E::plant, plant_schema());
+  s.sub("monitor", &E::monitor, monitor_schema());
+  std::vector<std::string> services(std::begin(kServices), std::end(kServices));
+  s.keyed<ProcessSpec>(
+       "processes", services,
+       [](E& e, const std::string& k) -> ProcessSpec& {
+         if (ProcessSpec* p = e.process(k)) return *p;
+         throw ExperimentError(e.source_file, 0, "processes." + k, std::nullopt, "missing service");
+       },
+       process_schema())
+      .doc("One map per service; absent services (and `telemetry:` alone) take the defaults.");
+
+  s.check([](const E& e, const config::Check& c) {
+    check_file(c, "dds.qos", e.qos_file, "QoS profile");
+    check_file(c, "dds.transport", e.transport_file, "transport profile");
+    if (e.links_file.empty()) {
+      if (e.state_link != "none") c.fail("links.state", e.state_link, "needs links.file");
+      if (e.command_link != "none") c.fail("links.command", e.command_link, "needs links.file");
+    } else {
+      check_file(c, "links.file", e.links_file, "links");
+      std::map<std::string, linkemu::LinkConfig> ls;
+      try {
+        ls = linkemu::load_links_file(e.links_file);
+      } catch (const config::Error& err) {
+        throw ExperimentError(err.file(), err.line(), err.key(),
+                              err.has_value() ? std::optional<std::string>(err.value()) : std::nullopt,
+                              err.reason() + " (the links of " + c.context().file + ")");
+      }
+      for (auto [k, name] : {std::pair{"links.state", &e.state_link}, std::pair{"links.command", &e.command_link}}) {
+        if (*name == "none" || ls.count(*name)) continue;
+        std::string names = "none";
+        for (const auto& [n, _] : ls) names += ", " + n;
+        c.fail(k, *name, "no such link in " + e.links_file.string() + " (there: " + names + ")");
+      }
+    }
+    std::set<std::string> seen;
+    for (const auto& p : e.processes) {
+      if (!contains(kServices, p.name)) c.fail("processes", p.name, "unknown service");
+      if (!seen.insert(p.name).second) c.fail("processes", p.name, "service given twice");
+    }
+    // The loop cannot run without these four; telemetry is optional.
+    for (const char* req : {"planner", "controller", "plant", "monitor"}) {
+      const ProcessSpec* p = e.process(req);
+      if (!p) c.fail("processes", req, "missing service");
+      if (!p->enabled)
+        c.fail(std::string("processes.") + req + ".enabled", "false",
+               "the experiment cannot run without it (only telemetry may be disabled)");
+    }
+  });
+  return s;
+}
+
+/// One environment variable as a domain id; nullopt when unset or empty.
+std::optional<int> env_domain(const char* var) {
+  const char* v = std::getenv(var);
+  if (!v || !*v) return std::nullopt;
+  const std::string s(v);
+  std::size_t used = 0;
+  int d = -1;
+  try {
+    d = std::stoi(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || d < 0 || d > kMaxDomainId)
+    throw ExperimentError("environment", 0, var, s,
+                          "expected a DDS domain id, an integer in [0, " + std::to_string(kMaxDomainId) + "]");
+  return d;
+}
+
+/// Applies the environment's defaults to `e` (the file's keys are decoded over them).
+void apply_environment(Experiment& e, const EnvironmentDefaults& env) {
+  if (env.backend) e.backend = *env.backend;
+  if (env.control_domain) e.control_domain = *env.control_domain;
+  if (env.telemetry_domain) e.telemetry_domain = *env.telemetry_domain;
+}
+
+/// Nothing quietly ignored: a variable the file overrides is said so.
+void warn_overridden(const Experiment& e, const EnvironmentDefaults& env) {
+  auto warn = [&](const char* var, const std::string& env_v, const char* key, const std::string& file_v) {
+    if (env_v != file_v)
+      spdlog::warn("{}={} not used: {} sets {}: {} (the file wins over the environment)", var, env_v,
+                   e.source_file, key, file_v);
+  };
+  if (env.backend) warn("DCALNET_DDS", *env.backend, "backend", e.backend);
+  if (env.control_domain)
+    warn("DCALNET_CONTROL_DOMAIN", std::to_string(*env.control_domain), "domains.control", std::to_string(e.control_domain));
+  if (env.telemetry_domain)
+    warn("DCALNET_TELEMETRY_DOMAIN", std::to_string(*env.telemetry_domain), "domains.telemetry",
+         std::to_string(e.telemetry_domain));
 }
 
 }  // namespace
-
-ExperimentError::ExperimentError(std::string file, std::string key, std::string value,
-                                 const std::string& what)
-    : std::runtime_error(compose(file, key, value, what)),
-      file_(std::move(file)),
-      key_(std::move(key)),
-      value_(std::move(value)) {}
 
 std::string_view to_string(Mode m) { return m == Mode::Realtime ? "realtime" : "lockstep"; }
 
@@ -225,347 +330,112 @@ fs::path default_deploy_dir() {
   return fs::path(DCALNET_DEFAULT_DEPLOY_DIR);
 }
 
+EnvironmentDefaults environment_defaults() {
+  EnvironmentDefaults env;
+  if (const char* v = std::getenv("DCALNET_DDS"); v && *v) {
+    if (!contains(kBackends, v))
+      throw ExperimentError("environment", 0, "DCALNET_DDS", std::string(v), "must be one of cyclone | fastdds");
+    env.backend = v;
+  }
+  env.control_domain = env_domain("DCALNET_CONTROL_DOMAIN");
+  env.telemetry_domain = env_domain("DCALNET_TELEMETRY_DOMAIN");
+  const int c = env.control_domain.value_or(10), t = env.telemetry_domain.value_or(11);
+  if ((env.control_domain || env.telemetry_domain) && c == t)
+    throw ExperimentError("environment", 0, env.telemetry_domain ? "DCALNET_TELEMETRY_DOMAIN" : "DCALNET_CONTROL_DOMAIN",
+                          std::to_string(c), "the control and telemetry domains must differ");
+  return env;
+}
+
+Experiment default_experiment() {
+  Experiment e;
+  e.name = "experiment";
+  e.scenario = scenario::default_scenario();
+  const fs::path deploy = default_deploy_dir();
+  e.qos_file = (deploy / "qos/dcalnet.yaml").lexically_normal();
+  e.transport_file = (deploy / "dds/loopback.yaml").lexically_normal();
+  for (auto s : kServices) e.processes.push_back(default_process(s, ""));
+  return e;
+}
+
 void set_backend_all(Experiment& e, std::string_view backend) {
   e.backend = std::string(backend);
   for (auto& p : e.processes) p.backend = std::string(backend);
 }
 
-namespace {
-struct Bad {
-  const std::string& file;
-  [[noreturn]] void operator()(const std::string& key, const std::string& value,
-                               const std::string& why) const {
-    throw ExperimentError(file, key, value, why);
-  }
-};
-}  // namespace
+const config::Schema<Experiment>& schema() {
+  static const Schema<Experiment> s = build_schema();
+  return s;
+}
 
 void validate(const Experiment& e) {
-  const std::string& f = e.source_file;
-  const Bad bad{f};
-  if (e.name.empty()) bad("name", "", "must not be empty");
-  if (!contains(kBackends, e.backend)) bad("backend", e.backend, "must be one of cyclone, fastdds");
-  for (auto [k, d] : {std::pair{"domains.control", e.control_domain},
-                      std::pair{"domains.telemetry", e.telemetry_domain}})
-    if (d < 0 || d > kMaxDomainId)
-      bad(k, std::to_string(d), "must be in [0, " + std::to_string(kMaxDomainId) + "]");
-  if (e.control_domain == e.telemetry_domain)
-    bad("domains.telemetry", std::to_string(e.telemetry_domain),
-        "must differ from domains.control (the control loop has a domain of its own)");
-  check_file(f, "dds.qos", e.qos_file, "QoS profile");
-  check_file(f, "dds.transport", e.transport_file, "transport profile");
-  if (e.links_file.empty()) {
-    if (e.state_link != "none") bad("links.state", e.state_link, "needs links.file");
-    if (e.command_link != "none") bad("links.command", e.command_link, "needs links.file");
-  } else {
-    check_file(f, "links.file", e.links_file, "links");
-    std::map<std::string, linkemu::LinkConfig> links;
-    try {
-      links = linkemu::load_links_file(e.links_file);
-    } catch (const linkemu::LinkConfigError& err) {
-      bad("links.file", e.links_file.string(), err.what());
-    }
-    for (auto [k, name] : {std::pair{"links.state", &e.state_link},
-                           std::pair{"links.command", &e.command_link}}) {
-      if (*name == "none" || links.count(*name)) continue;
-      std::string names = "none";
-      for (const auto& [n, _] : links) names += ", " + n;
-      bad(k, *name, "no such link in " + e.links_file.string() + " (there: " + names + ")");
-    }
-  }
-  if (e.table_chunk_rows < 1 || e.table_chunk_rows > 100000)
-    bad("table_chunk_rows", std::to_string(e.table_chunk_rows), "must be in [1, 100000]");
-  if (!(e.discovery_timeout_s > 0.0) || !std::isfinite(e.discovery_timeout_s))
-    bad("discovery_timeout_s", fmt_double(e.discovery_timeout_s), "must be > 0");
-
-  const auto& c = e.controller;
-  if (c.hold_periods < 0) bad("controller.hold_periods", std::to_string(c.hold_periods), "must be >= 0");
-  if (!(c.damping >= 0.0) || !std::isfinite(c.damping))
-    bad("controller.damping", fmt_double(c.damping), "must be >= 0");
-  if (!(c.state_deadline_s > 0.0) || !std::isfinite(c.state_deadline_s))
-    bad("controller.state_deadline_s", fmt_double(c.state_deadline_s), "must be > 0");
-
-  const auto& p = e.plant;
-  const int n = static_cast<int>(e.scenario.q0.size());
-  if (p.torque_limit.size() != n && p.torque_limit.size() != 0)
-    bad("plant.torque_limit", "<" + std::to_string(p.torque_limit.size()) + " entries>",
-        "expected " + std::to_string(n) + " entries (one per joint), or [] for no clamp");
-  for (int i = 0; i < p.torque_limit.size(); ++i)
-    if (!(p.torque_limit(i) > 0.0) || !std::isfinite(p.torque_limit(i)))
-      bad("plant.torque_limit[" + std::to_string(i) + "]", fmt_double(p.torque_limit(i)),
-          "must be > 0");
-  if (p.max_command_age_steps < 1)
-    bad("plant.max_command_age_steps", std::to_string(p.max_command_age_steps), "must be >= 1");
-  if (p.safe_hold_after < 1)
-    bad("plant.safe_hold_after", std::to_string(p.safe_hold_after), "must be >= 1");
-  if (!(p.safe_hold_damping >= 0.0) || !std::isfinite(p.safe_hold_damping))
-    bad("plant.safe_hold_damping", fmt_double(p.safe_hold_damping), "must be >= 0");
-  if (!(p.lockstep_timeout_s > 0.0) || !std::isfinite(p.lockstep_timeout_s))
-    bad("plant.lockstep_timeout_s", fmt_double(p.lockstep_timeout_s), "must be > 0");
-
-  std::set<std::string> seen;
-  for (const auto& pr : e.processes) {
-    const std::string k = "processes." + pr.name;
-    if (!contains(kServices, pr.name))
-      bad("processes", pr.name, "unknown service (known: " + list_of(kServices) + ")");
-    if (!seen.insert(pr.name).second) bad("processes", pr.name, "service given twice");
-    if (!contains(kBackends, pr.backend))
-      bad(k + ".backend", pr.backend, "must be one of cyclone, fastdds");
-    if (pr.host != "local") bad(k + ".host", pr.host, "only \"local\" is implemented");
-    if (pr.max_restarts < 0) bad(k + ".max_restarts", std::to_string(pr.max_restarts), "must be >= 0");
-  }
-  // The loop cannot run without these four; telemetry is optional.
-  for (const char* req : {"planner", "controller", "plant", "monitor"}) {
-    const ProcessSpec* pr = e.process(req);
-    if (!pr) bad("processes", req, "missing service");
-    if (!pr->enabled)
-      bad(std::string("processes.") + req + ".enabled", "false",
-          "the experiment cannot run without it (only telemetry may be disabled)");
+  try {
+    config::validate(schema(), e, e.source_file);
+  } catch (const ExperimentError&) {
+    throw;
+  } catch (const config::Error& err) {
+    throw ExperimentError(err);
   }
 }
 
-Experiment parse_experiment(const std::string& yaml_text, const fs::path& file_label) {
-  const std::string label = file_label.string();
-  const Reader rd(label);
-  YAML::Node root;
+namespace {
+Experiment decode_experiment(const config::Document& doc) {
+  const EnvironmentDefaults env = environment_defaults();
+  Experiment e = default_experiment();
+  apply_environment(e, env);
+  e.source_file = doc.file();
+  e.name = fs::path(doc.file()).stem().string();
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& err) {
-    throw ExperimentError(label, "", "",
-                          "malformed YAML at line " + std::to_string(err.mark.line + 1) +
-                              ", column " + std::to_string(err.mark.column + 1) + ": " + err.msg);
+    config::decode(schema(), doc, e);
+  } catch (const ExperimentError&) {
+    throw;
+  } catch (const config::Error& err) {
+    throw ExperimentError(err);
   }
-  if (root.IsNull()) throw ExperimentError(label, "", "", "empty experiment file");
-  rd.check_map(root, "",
-               {"name", "scenario", "scenario_file", "law", "mode", "backend", "domains", "dds",
-                "links", "seed", "robot_id", "table_chunk_rows", "discovery_timeout_s",
-                "controller", "plant", "processes"});
-
-  const fs::path base = absolute_dir_of(file_label);
-  const fs::path deploy = default_deploy_dir();
-  Experiment e;
-  e.source_file = label;
-  e.name = file_label.stem().string();
-  if (auto n = root["name"]) e.name = rd.text(n, "name");
-
-  // The scenario first: its n sizes the torque limits, its seed is the default seed.
-  const YAML::Node sc = root["scenario"];
-  if (!sc) throw ExperimentError(label, "scenario", "", "required (a scenario file or map)");
-  try {
-    if (sc.IsScalar()) {
-      if (root["scenario_file"])
-        rd.fail("scenario_file", root["scenario_file"], "only allowed beside an inline scenario");
-      e.scenario_file = resolve(base, sc.Scalar());
-      if (e.scenario_file.empty()) rd.fail("scenario", sc, "must not be empty");
-      e.scenario = scenario::load_scenario(e.scenario_file);
-    } else if (sc.IsMap()) {
-      if (auto n = root["scenario_file"]) e.scenario_file = resolve(base, rd.text(n, "scenario_file"));
-      YAML::Emitter em;
-      em << sc;
-      e.scenario = scenario::parse_scenario(em.c_str(), label + " (inline scenario)");
-    } else {
-      rd.fail("scenario", sc, "expected a scenario file path or a scenario map");
-    }
-  } catch (const scenario::ScenarioError& err) {
-    // Keep the scenario's own file/key/value: that is where the bad value is.
-    throw ExperimentError(err.file(), err.key().empty() ? "scenario" : "scenario." + err.key(),
-                          err.value(), std::string("in the scenario of ") + label + ": " + err.what());
-  }
-
-  if (auto n = root["law"]) {
-    const std::string s = rd.one_of(n, "law", kLaws);
-    e.law = *control::law_from_string(s);
-  }
-  if (auto n = root["mode"]) e.mode = *mode_from_string(rd.one_of(n, "mode", kModes));
-  if (auto n = root["backend"]) e.backend = rd.one_of(n, "backend", kBackends);
-
-  if (auto d = root["domains"]) {
-    rd.check_map(d, "domains", {"control", "telemetry"});
-    if (auto n = d["control"]) e.control_domain = static_cast<int>(rd.integer(n, "domains.control", 0, kMaxDomainId));
-    if (auto n = d["telemetry"]) e.telemetry_domain = static_cast<int>(rd.integer(n, "domains.telemetry", 0, kMaxDomainId));
-  }
-
-  e.qos_file = (deploy / "qos/dcalnet.yaml").lexically_normal();
-  e.transport_file = (deploy / "dds/loopback.yaml").lexically_normal();
-  if (auto d = root["dds"]) {
-    rd.check_map(d, "dds", {"qos", "transport"});
-    if (auto n = d["qos"]) e.qos_file = resolve(base, rd.text(n, "dds.qos"));
-    if (auto n = d["transport"]) e.transport_file = resolve(base, rd.text(n, "dds.transport"));
-    if (e.qos_file.empty()) rd.fail("dds.qos", d["qos"], "must not be empty");
-    if (e.transport_file.empty()) rd.fail("dds.transport", d["transport"], "must not be empty");
-  }
-  if (auto l = root["links"]) {
-    rd.check_map(l, "links", {"file", "state", "command"});
-    if (auto n = l["file"]) e.links_file = resolve(base, rd.text(n, "links.file"));
-    if (auto n = l["state"]) e.state_link = rd.text(n, "links.state");
-    if (auto n = l["command"]) e.command_link = rd.text(n, "links.command");
-  }
-
-  e.seed = e.scenario.seed;
-  if (auto n = root["seed"]) e.seed = rd.unsigned_int(n, "seed");
-  if (auto n = root["robot_id"])
-    e.robot_id = static_cast<std::uint32_t>(rd.integer(n, "robot_id", 0, 0xffffffffLL));
-  if (auto n = root["table_chunk_rows"])
-    e.table_chunk_rows = static_cast<std::uint32_t>(rd.integer(n, "table_chunk_rows", 1, 100000));
-  if (auto n = root["discovery_timeout_s"]) e.discovery_timeout_s = rd.positive(n, "discovery_timeout_s");
-
-  if (auto c = root["controller"]) {
-    rd.check_map(c, "controller", {"hold_periods", "damping", "state_deadline_s"});
-    if (auto n = c["hold_periods"])
-      e.controller.hold_periods = static_cast<int>(rd.integer(n, "controller.hold_periods", 0, 1000000));
-    if (auto n = c["damping"]) e.controller.damping = rd.non_negative(n, "controller.damping");
-    if (auto n = c["state_deadline_s"]) e.controller.state_deadline_s = rd.positive(n, "controller.state_deadline_s");
-  }
-
-  const int joints = static_cast<int>(e.scenario.q0.size());
-  e.plant.torque_limit = Vec(0);
-  if (auto p = root["plant"]) {
-    rd.check_map(p, "plant", {"torque_limit", "max_command_age_steps", "safe_hold_after",
-                              "safe_hold_damping", "lockstep_timeout_s"});
-    if (auto n = p["torque_limit"]) {
-      if (!n.IsSequence() || (static_cast<int>(n.size()) != joints && n.size() != 0))
-        rd.fail("plant.torque_limit", n,
-                "expected a list of " + std::to_string(joints) +
-                    " numbers (one per joint), or [] for no clamp");
-      e.plant.torque_limit = Vec(static_cast<Eigen::Index>(n.size()));
-      for (int i = 0; i < static_cast<int>(n.size()); ++i)
-        e.plant.torque_limit(i) = rd.positive(n[static_cast<std::size_t>(i)],
-                                              "plant.torque_limit[" + std::to_string(i) + "]");
-    }
-    if (auto n = p["max_command_age_steps"])
-      e.plant.max_command_age_steps = static_cast<int>(rd.integer(n, "plant.max_command_age_steps", 1, 1000000));
-    if (auto n = p["safe_hold_after"])
-      e.plant.safe_hold_after = static_cast<int>(rd.integer(n, "plant.safe_hold_after", 1, 1000000));
-    if (auto n = p["safe_hold_damping"]) e.plant.safe_hold_damping = rd.non_negative(n, "plant.safe_hold_damping");
-    if (auto n = p["lockstep_timeout_s"]) e.plant.lockstep_timeout_s = rd.positive(n, "plant.lockstep_timeout_s");
-  }
-
-  for (auto s : kServices) e.processes.push_back(default_process(s, e.backend));
-  if (auto ps = root["processes"]) {
-    rd.check_map(ps, "processes", {"planner", "controller", "plant", "monitor", "telemetry"});
-    for (auto it = ps.begin(); it != ps.end(); ++it) {
-      const std::string name = it->first.Scalar();
-      const std::string path = "processes." + name;
-      const YAML::Node pn = it->second;  // a copy: *it is a temporary
-      ProcessSpec& spec = *e.process(name);
-      if (pn.IsNull()) continue;  // "telemetry:" alone = the defaults
-      rd.check_map(pn, path, {"backend", "host", "enabled", "restart", "max_restarts", "extra_args"});
-      if (auto n = pn["backend"]) spec.backend = rd.one_of(n, path + ".backend", kBackends);
-      if (auto n = pn["host"]) {
-        spec.host = rd.text(n, path + ".host");
-        if (spec.host != "local") rd.fail(path + ".host", n, "only \"local\" is implemented");
-      }
-      if (auto n = pn["enabled"]) spec.enabled = rd.boolean(n, path + ".enabled");
-      if (auto n = pn["restart"]) spec.restart = rd.boolean(n, path + ".restart");
-      if (auto n = pn["max_restarts"])
-        spec.max_restarts = static_cast<int>(rd.integer(n, path + ".max_restarts", 0, 1000));
-      if (auto n = pn["extra_args"]) {
-        if (!n.IsSequence()) rd.fail(path + ".extra_args", n, "expected a list of strings");
-        spec.extra_args.clear();
-        for (std::size_t i = 0; i < n.size(); ++i)
-          spec.extra_args.push_back(rd.text(n[i], path + ".extra_args[" + std::to_string(i) + "]"));
-      }
-    }
-  }
-
-  validate(e);
+  // A process that names no backend runs on the experiment's.
+  for (auto& p : e.processes)
+    if (p.backend.empty()) p.backend = e.backend;
+  e.plant.torque_limit = e.scenario.torque_limit;
+  warn_overridden(e, env);
   return e;
 }
 
-Experiment load_experiment(const fs::path& file) {
-  const std::string label = file.string();
-  std::error_code ec;
-  if (!fs::exists(file, ec)) throw ExperimentError(label, "", "", "no such experiment file");
-  if (fs::is_directory(file, ec))
-    throw ExperimentError(label, "", "", "is a directory, not an experiment file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ExperimentError(label, "", "", "cannot open experiment file for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_experiment(ss.str(), file);
+template <class F>
+config::Document document_or_throw(F&& make) {
+  try {
+    return make();
+  } catch (const config::Error& err) {
+    throw ExperimentError(err);
+  }
 }
-
-namespace {
-
-std::string abs_text(const fs::path& p) {
-  if (p.empty()) return "";
-  std::error_code ec;
-  fs::path a = fs::absolute(p, ec);
-  return (ec ? p : a).lexically_normal().string();
-}
-
-void kv(YAML::Emitter& e, const char* k, double v) {
-  e << YAML::Key << k << YAML::Value << fmt_double(v);
-}
-void kv(YAML::Emitter& e, const char* k, const std::string& v) {
-  e << YAML::Key << k << YAML::Value << YAML::DoubleQuoted << v;
-}
-void kv_int(YAML::Emitter& e, const char* k, std::int64_t v) {
-  e << YAML::Key << k << YAML::Value << std::to_string(v);
-}
-
 }  // namespace
 
-std::string to_yaml(const Experiment& x) {
-  YAML::Emitter e;
-  e << YAML::BeginMap;
-  kv(e, "name", x.name);
-  kv(e, "scenario_file", abs_text(x.scenario_file));
-  // The scenario's own resolved text, re-read as a node so that it nests as a map.
-  e << YAML::Key << "scenario" << YAML::Value << YAML::Load(scenario::to_yaml(x.scenario));
-  e << YAML::Key << "law" << YAML::Value << std::string(control::to_string(x.law));
-  e << YAML::Key << "mode" << YAML::Value << std::string(to_string(x.mode));
-  e << YAML::Key << "backend" << YAML::Value << x.backend;
-  e << YAML::Key << "domains" << YAML::Value << YAML::BeginMap;
-  kv_int(e, "control", x.control_domain);
-  kv_int(e, "telemetry", x.telemetry_domain);
-  e << YAML::EndMap;
-  e << YAML::Key << "dds" << YAML::Value << YAML::BeginMap;
-  kv(e, "qos", abs_text(x.qos_file));
-  kv(e, "transport", abs_text(x.transport_file));
-  e << YAML::EndMap;
-  e << YAML::Key << "links" << YAML::Value << YAML::BeginMap;
-  kv(e, "file", abs_text(x.links_file));
-  kv(e, "state", x.state_link);
-  kv(e, "command", x.command_link);
-  e << YAML::EndMap;
-  e << YAML::Key << "seed" << YAML::Value << std::to_string(x.seed);
-  kv_int(e, "robot_id", x.robot_id);
-  kv_int(e, "table_chunk_rows", x.table_chunk_rows);
-  kv(e, "discovery_timeout_s", x.discovery_timeout_s);
+Experiment parse_experiment(const std::string& yaml_text, const fs::path& file_label) {
+  return decode_experiment(document_or_throw([&] { return config::Document::parse(yaml_text, file_label.string()); }));
+}
 
-  e << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
-  kv_int(e, "hold_periods", x.controller.hold_periods);
-  kv(e, "damping", x.controller.damping);
-  kv(e, "state_deadline_s", x.controller.state_deadline_s);
-  e << YAML::EndMap;
+Experiment load_experiment(const fs::path& file) {
+  return decode_experiment(document_or_throw([&] { return config::Document::load(file); }));
+}
 
-  e << YAML::Key << "plant" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "torque_limit" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (int i = 0; i < x.plant.torque_limit.size(); ++i) e << fmt_double(x.plant.torque_limit(i));
-  e << YAML::EndSeq;
-  kv_int(e, "max_command_age_steps", x.plant.max_command_age_steps);
-  kv_int(e, "safe_hold_after", x.plant.safe_hold_after);
-  kv(e, "safe_hold_damping", x.plant.safe_hold_damping);
-  kv(e, "lockstep_timeout_s", x.plant.lockstep_timeout_s);
-  e << YAML::EndMap;
+std::string to_yaml(const Experiment& x) { return config::to_yaml(schema(), x); }
 
-  e << YAML::Key << "processes" << YAML::Value << YAML::BeginMap;
-  for (const auto& p : x.processes) {
-    e << YAML::Key << p.name << YAML::Value << YAML::BeginMap;
-    e << YAML::Key << "backend" << YAML::Value << p.backend;
-    kv(e, "host", p.host);
-    e << YAML::Key << "enabled" << YAML::Value << (p.enabled ? "true" : "false");
-    e << YAML::Key << "restart" << YAML::Value << (p.restart ? "true" : "false");
-    kv_int(e, "max_restarts", p.max_restarts);
-    e << YAML::Key << "extra_args" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (const auto& a : p.extra_args) e << YAML::DoubleQuoted << a;
-    e << YAML::EndSeq;
-    e << YAML::EndMap;
-  }
-  e << YAML::EndMap;
-  e << YAML::EndMap;
-  return std::string(e.c_str()) + "\n";
+config::Kind kind() {
+  return config::make_kind<Experiment>(
+      "experiment", "Experiment", "`deploy/experiments/*.yaml`",
+      "One distributed run (`dcalnet launch FILE`): the scenario and law, the timing mode, the DDS "
+      "backend of each process, domains, QoS and transport profiles, emulated links and the "
+      "supervision policies. Only `scenario` is required. Relative paths are relative to the "
+      "file's folder. The run folder's `experiment.yaml` is the resolved file (every key, absolute "
+      "paths, the scenario inlined) that every service reads.",
+      schema(),
+      [] {
+        Experiment e = default_experiment();
+        e.qos_file = "qos/dcalnet.yaml";  // the reference shows no path of the machine it was built on
+        e.transport_file = "dds/loopback.yaml";
+        set_backend_all(e, "cyclone");
+        return e;
+      },
+      [](const fs::path& p) { (void)load_experiment(p); });
 }
 
 }  // namespace dcalnet::experiment

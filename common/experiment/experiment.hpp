@@ -2,31 +2,19 @@
 // An experiment: which scenario and law run, in which timing mode, on which DDS backend per
 // process, over which (impaired) links, with which supervision policy. Loaded from
 // deploy/experiments/<name>.yaml; the launcher writes the resolved experiment (with the scenario
-// inlined by path) into the run folder and every service reads that same file.
-// Strict like scenarios: unknown keys, wrong types, bad values → ExperimentError(file, key, value).
+// inlined) into the run folder and every service reads that same file.
+// The schema is declared once in experiment.cpp (common/config), strict like scenarios: unknown
+// keys, wrong types, bad values → ExperimentError "file:line: key = 'value': reason". Every key,
+// its default, range and meaning: docs/CONFIG.md. Only `scenario` is required; relative paths are
+// relative to the experiment file's folder, default paths to the deploy folder (default_deploy_dir()).
 //
-// Schema (only `scenario` is required; relative paths are relative to the experiment file's folder,
-// defaults of paths are relative to the deploy folder, see default_deploy_dir()):
-//   name: case2-dcal                  (default: the file's stem)
-//   scenario: ../scenarios/case2.yaml (a path, or the scenario itself as a map, as to_yaml writes)
-//   scenario_file: /abs/case2.yaml    (only beside an inline scenario: where it came from)
-//   law: ecal|dcal|eccl|dccl          (default dcal)
-//   mode: lockstep|realtime           (default lockstep)
-//   backend: cyclone|fastdds          (default cyclone: every process's unless it names its own)
-//   domains: {control: 10, telemetry: 11}          (0..232, distinct)
-//   dds: {qos: qos/dcalnet.yaml, transport: dds/loopback.yaml}
-//   links: {file: "", state: none, command: none}  (file "" = no impairment; names from the file)
-//   seed: 1                           (default: the scenario's seed)
-//   robot_id: 1
-//   table_chunk_rows: 1000            (1..100000)
-//   discovery_timeout_s: 20
-//   controller: {hold_periods: 5, damping: 5.0, state_deadline_s: 0.005}
-//   plant: {torque_limit: [], max_command_age_steps: 20, safe_hold_after: 50,   ([] = no clamp)
-//           safe_hold_damping: 20.0, lockstep_timeout_s: 5.0}
-//   processes:                        (a map by service name; absent services take the defaults)
-//     planner: {backend: fastdds, host: local, enabled: true, restart: false, max_restarts: 3,
-//               extra_args: []}
-//     controller: {...}  plant: {...}  monitor: {...}  telemetry: {...}   (telemetry off by default)
+// Environment (read by the loader, checked up front by every binary; bad values are bad input):
+//   DCALNET_DDS=cyclone|fastdds       the backend of an experiment whose file names none
+//   DCALNET_CONTROL_DOMAIN=0..232     the domains of an experiment whose file names none
+//   DCALNET_TELEMETRY_DOMAIN=0..232
+// Precedence, highest first: the command line (--dds, --control-domain, …), the file, the
+// environment, the built-in default. A resolved file names everything, so services spawned with
+// the same environment read exactly what the launcher resolved.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -36,6 +24,7 @@
 #include <string_view>
 #include <vector>
 
+#include "config/config.hpp"
 #include "control/control_law.hpp"
 #include "scenario/scenario.hpp"
 
@@ -51,17 +40,21 @@ inline constexpr std::string_view kServices[] = {"planner", "controller", "plant
 inline constexpr std::string_view kBackends[] = {"cyclone", "fastdds"};
 inline constexpr int kMaxDomainId = 232;  ///< highest DDS domain id the RTPS port mapping allows
 
-/// what() reads "<file>: <key> = '<value>': <reason>"; key is "" for file-level errors.
-class ExperimentError : public std::runtime_error {
+/// Any bad experiment (or bad scenario, links or environment value it pulls in): a config::Error.
+class ExperimentError : public config::Error {
  public:
-  ExperimentError(std::string file, std::string key, std::string value, const std::string& what);
-  const std::string& file() const { return file_; }
-  const std::string& key() const { return key_; }  ///< dotted path, e.g. "processes.plant.backend"
-  const std::string& value() const { return value_; }
-
- private:
-  std::string file_, key_, value_;
+  using config::Error::Error;
+  explicit ExperimentError(const config::Error& e) : config::Error(e) {}
 };
+
+/// The environment's defaults (unset variables are nullopt); ExperimentError (file "environment",
+/// key = the variable) for a value that is not a backend or a domain id, or two equal domains.
+struct EnvironmentDefaults {
+  std::optional<std::string> backend;        ///< DCALNET_DDS
+  std::optional<int> control_domain;         ///< DCALNET_CONTROL_DOMAIN
+  std::optional<int> telemetry_domain;       ///< DCALNET_TELEMETRY_DOMAIN
+};
+EnvironmentDefaults environment_defaults();
 
 /// One service process of the experiment.
 struct ProcessSpec {
@@ -83,9 +76,9 @@ struct ControllerPolicy {
 
 /// What the plant does with commands (the hardware side's own safety).
 struct PlantPolicy {
-  /// |τ_i| clamp [N·m]: n entries, or none (empty, the default) for no clamp. No default
-  /// value fits every case: ECAL in case ii commands over 1000 N·m once its estimate drifts,
-  /// and the in-process loop, which a lockstep run must reproduce, has no clamp.
+  /// |τ_i| clamp [N·m], n entries or none. Not a key of the experiment file: the loader copies the
+  /// scenario's arm.torque_limit here (the one torque-saturation setting) until the plant library
+  /// saturates by itself.
   Vec torque_limit;
   int max_command_age_steps = 20;   ///< older commands are stale: rejected, counted
   int safe_hold_after = 50;      ///< periods without a valid command → safe hold (damping)
@@ -97,8 +90,8 @@ struct PlantPolicy {
   double lockstep_timeout_s = 5.0;
 };
 
-/// What the monitor raises alarms on (services/monitor/monitor_core.hpp, AdaptationStatusMsg bits).
-/// Not yet read from YAML: the defaults apply (a `monitor:` map would mirror these names).
+/// What the monitor raises alarms on (common/loop/monitor_core.hpp, AdaptationStatusMsg bits);
+/// the experiment's `monitor:` map.
 struct MonitorPolicy {
   double drift = 0.5;                 ///< |ΔΘ̂| over one dwell [kg·m²] → drift alarm
   double instability_e = 0.5;         ///< |e| [rad] → instability alarm (the cases track within ~0.05)
@@ -140,6 +133,8 @@ struct Experiment {
 
 /// $DCALNET_DEPLOY_DIR if set, else the source tree's deploy/ (compiled in).
 std::filesystem::path default_deploy_dir();
+/// An experiment with every default (the environment's included) and no scenario file.
+Experiment default_experiment();
 
 /// Loads and checks a file (relative paths against its folder).
 Experiment load_experiment(const std::filesystem::path& file);
@@ -152,5 +147,10 @@ void set_backend_all(Experiment& e, std::string_view backend);
 /// The resolved experiment as YAML (every key explicit, absolute paths, the scenario inlined with
 /// its origin in scenario_file); loadable again and equal to `e`.
 std::string to_yaml(const Experiment& e);
+
+/// The schema (docs/CONFIG.md).
+const config::Schema<Experiment>& schema();
+/// `dcalnet check` and docs/CONFIG.md: the experiment kind of file.
+config::Kind kind();
 
 }  // namespace dcalnet::experiment

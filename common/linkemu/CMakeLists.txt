@@ -2,5 +2,5 @@
 # header-only common/dds/link.hpp.
 add_library(dcalnet_linkemu link_config.cpp link_emulator.cpp link_stats.cpp)
 add_library(dcalnet::linkemu ALIAS dcalnet_linkemu)
-target_link_libraries(dcalnet_linkemu PUBLIC dcalnet::core PRIVATE yaml-cpp)
+target_link_libraries(dcalnet_linkemu PUBLIC dcalnet::core dcalnet::config PRIVATE yaml-cpp)
 dcalnet_set_warnings(dcalnet_linkemu)

@@ -2,8 +2,9 @@
 // Configuration of one emulated link, and its YAML loader (deploy/links/*.yaml).
 //
 // A links file maps link names to impairments; every key is optional and defaults to "no
-// impairment", but an unknown key or an out-of-range value is a LinkConfigError naming file, link,
-// key and value:
+// impairment", but an unknown key or an out-of-range value is a LinkConfigError (a config::Error:
+// "file:line: link.key = 'value': reason"). The schema is declared once in link_config.cpp
+// (common/config); every key with its range: docs/CONFIG.md.
 //
 //   state:
 //     delay_s: 0.002                    # fixed one-way delay added on arrival [s], >= 0
@@ -16,6 +17,8 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+
+#include "config/config.hpp"
 
 namespace dcalnet::linkemu {
 
@@ -63,17 +66,11 @@ struct LinkConfig {
   bool operator==(const LinkConfig&) const = default;
 };
 
-class LinkConfigError : public std::runtime_error {
+/// A bad links file or link: the key starts with the link's name ("state.loss.p").
+class LinkConfigError : public config::Error {
  public:
-  LinkConfigError(std::string file, std::string link, std::string key, std::string value,
-                  const std::string& what);
-  const std::string& file() const { return file_; }
-  const std::string& link() const { return link_; }
-  const std::string& key() const { return key_; }  ///< dotted path, e.g. "loss.p_gb"
-  const std::string& value() const { return value_; }
-
- private:
-  std::string file_, link_, key_, value_;
+  using config::Error::Error;
+  explicit LinkConfigError(const config::Error& e) : config::Error(e) {}
 };
 
 /// Throws LinkConfigError (file label, link, key, value) if a field is out of range.
@@ -85,5 +82,9 @@ std::map<std::string, LinkConfig> parse_links(const std::string& yaml_text,
                                               const std::string& file_label);
 /// One link of a file; a LinkConfigError naming file and link if absent.
 LinkConfig load_link(const std::filesystem::path& file, const std::string& link);
+
+/// The schema of one link, and the kind of file (`dcalnet check`, docs/CONFIG.md).
+const config::Schema<LinkConfig>& link_schema();
+config::Kind kind();
 
 }  // namespace dcalnet::linkemu

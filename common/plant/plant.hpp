@@ -35,6 +35,9 @@ struct PlantConfig {
   PayloadSchedule payload;
   Disturbances disturbances;
   Vec q0, qd0;  ///< initial state (n entries)
+  /// |τ_i| saturation of the drives [N·m], n entries, or empty for none (the scenario's
+  /// arm.torque_limit).
+  Vec torque_limit;
 };
 
 /// The plant's integration scheme (what advance() does).

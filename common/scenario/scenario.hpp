@@ -1,27 +1,16 @@
 #pragma once
 // A scenario: everything one run needs (arm, load, trajectory, disturbances, gains, timing).
-// Loaded from YAML (deploy/scenarios/*.yaml); every key is checked — an unknown key, a wrong type
-// or an out-of-range value throws ScenarioError naming file, key and value.
-//
-// Schema (every key optional; a missing key takes the value of SCENARIOS.md shown here):
-//   name: case2                       description: "..."
-//   arm:          {l1: 0.4, l2: 0.4, m1: 10.0, m2: 3.025, I1: 2.393, I2: 0.075,
-//                  c_cm1: 2.0, c_cm2: 0.5, c_l1: 5.3, c_l2: 1.1}
-//   payload:      {mass: 10.0, t_start: 4.0, t_end: 8.0}
-//   trajectory:   {kind: move_dwell|regulation|sinusoid, amplitude: 1.0, move_time: 1.0,
-//                  dwell_time: 1.0, frequency: 0.25, phase: 0.0, offset: 0.0}
-//   disturbances: {d_p: {amplitude, frequency_hz, phase}, d_v: {...}, d_q: {...}}   (all 0)
-//   controller:   {gains: {sigma_v: 40, sigma_p: 20, sigma_n: 10, lambda_p: 5},
-//                  K: [5, 1, 1], theta_hat0: [0, 0, 0],
-//                  fixed_theta: initial_true|final_true|explicit, theta_fixed: [..] (explicit only)}
-//   timing:       {duration: 20, control_period: 0.001, plant_substep: 0.0001, record_period: 0.001}
-//   initial_state: {q: [0, 0], qd: [0, 0]}
-//   seed: 1
+// Loaded from YAML (deploy/scenarios/*.yaml) through the one configuration layer (common/config):
+// every key is checked — an unknown key, a wrong type or a value outside its physically sane range
+// throws ScenarioError "file:line: dotted.key = 'value': reason". Every key is optional; a missing
+// one takes the value of docs/SCENARIOS.md (case i). The schema, with every range and why it is
+// what it is, is declared once in scenario.cpp and rendered into docs/CONFIG.md.
 #include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
 
+#include "config/config.hpp"
 #include "control/control_law.hpp"
 #include "model/scara_model.hpp"
 #include "plant/plant.hpp"
@@ -29,18 +18,11 @@
 
 namespace dcalnet::scenario {
 
-/// Thrown for any bad scenario. what() reads "<file>: <key> = <value>: <reason>"; the parts are
-/// also available separately (key is "" for file-level errors such as a missing file).
-class ScenarioError : public std::runtime_error {
+/// Thrown for any bad scenario: a config::Error (file, line, dotted key, value, reason).
+class ScenarioError : public config::Error {
  public:
-  ScenarioError(std::string file, std::string key, std::string value, const std::string& what);
-  const std::string& file() const { return file_; }
-  const std::string& key() const { return key_; }    ///< dotted path, e.g. "controller.gains.sigma_v"
-  const std::string& value() const { return value_; }
-  const std::string& reason() const { return reason_; }  ///< what is wrong, without the prefix
-
- private:
-  std::string file_, key_, value_, reason_;
+  using config::Error::Error;
+  explicit ScenarioError(const config::Error& e) : config::Error(e) {}
 };
 
 /// Which Θ the fixed laws (ECCL, DCCL) use.
@@ -73,6 +55,9 @@ struct Scenario {
   double plant_substep = 1e-4;    ///< [s]
   double record_period = 1e-3;    ///< timeseries row period [s] (multiple of control_period)
   Vec q0, qd0;                    ///< initial plant state
+  /// |τ_i| saturation of the drives [N·m]: n entries, or empty (the default) for none. The plant
+  /// saturates (plant::PlantConfig::torque_limit); there is no other torque clamp.
+  Vec torque_limit;
   std::uint64_t seed = 1;         ///< for anything random downstream (link emulation)
 
   int steps() const;              ///< round(duration / control_period)
@@ -82,14 +67,27 @@ struct Scenario {
   ParamVec theta_fixed(const model::ArmModel& arm) const;
 };
 
-/// The defaults of SCENARIOS.md (case i's arm, load, controller and timing; no disturbance).
+/// The defaults of docs/SCENARIOS.md (case i's arm, load, controller and timing; no disturbance).
 Scenario default_scenario();
 /// Checks every range and cross-field rule; throws ScenarioError (file = s.source_file).
 void validate(const Scenario& s);
 
 Scenario load_scenario(const std::filesystem::path& file);
 Scenario parse_scenario(const std::string& yaml_text, const std::string& file_label);
+/// A parsed document, possibly edited by dotted path (Document::set: a study's axes).
+Scenario decode_scenario(const config::Document& doc);
+/// A scenario held inside another file (an experiment's inline `scenario:` map): errors name that
+/// file, `prefix` (e.g. "scenario") leads every key, `name` is the default name.
+Scenario decode_scenario(const YAML::Node& node, const config::Context& ctx, const std::string& prefix,
+                         const std::string& name);
 /// The resolved scenario as YAML (every key explicit), loadable again by parse_scenario.
 std::string to_yaml(const Scenario& s);
+/// Writes the resolved scenario into an emitter (as to_yaml, nested in a larger document).
+void emit(YAML::Emitter& e, const Scenario& s);
+
+/// The schema (docs/CONFIG.md; a study addresses any of its keys by dotted path).
+const config::Schema<Scenario>& schema();
+/// `dcalnet check` and docs/CONFIG.md: the scenario kind of file.
+config::Kind kind();
 
 }  // namespace dcalnet::scenario

@@ -1,12 +1,45 @@
-# `dcalnet`: the CLI. One .cpp per subcommand (sim, reproduce, later launch), registered in main.cpp.
+# `dcalnet`: the CLI. One .cpp per subcommand (sim, reproduce, check, launch), registered in main.cpp.
 add_library(dcalnet_cli_support STATIC figures.cpp report.cpp study.cpp)
 # (report.cpp judges the claims of paper/NOTES.md on the runs of `reproduce`)
 target_link_libraries(dcalnet_cli_support PUBLIC dcalnet::sim spdlog::spdlog PRIVATE dcalnet::warnings)
 target_include_directories(dcalnet_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_executable(dcalnet main.cpp sim_cmd.cpp reproduce_cmd.cpp)
-target_link_libraries(dcalnet PRIVATE dcalnet_cli_support dcalnet::sim CLI11::CLI11 spdlog::spdlog
-  dcalnet::warnings)
+# Every kind of configuration file (`dcalnet check`, docs/CONFIG.md); QoS and transport need the
+# DDS adapter's loaders.
+add_library(dcalnet_config_kinds STATIC config_kinds.cpp)
+target_link_libraries(dcalnet_config_kinds PUBLIC dcalnet::config
+  PRIVATE dcalnet::scenario dcalnet::experiment dcalnet::linkemu dcalnet::warnings)
+target_include_directories(dcalnet_config_kinds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+if(TARGET dcalnet_dds_api)
+  target_link_libraries(dcalnet_config_kinds PRIVATE dcalnet_dds_api)
+  target_compile_definitions(dcalnet_config_kinds PUBLIC DCALNET_HAVE_DDS_KINDS=1)
+else()
+  target_compile_definitions(dcalnet_config_kinds PUBLIC DCALNET_HAVE_DDS_KINDS=0)
+endif()
+
+# The version `--version` prints: the project's, and `git describe` at configure time.
+find_package(Git QUIET)
+set(DCALNET_GIT_DESCRIBE "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE _describe
+                  RESULT_VARIABLE _describe_rc ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(_describe_rc EQUAL 0 AND NOT _describe STREQUAL "")
+    set(DCALNET_GIT_DESCRIBE "${_describe}")
+  endif()
+endif()
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/dcalnet_version.hpp @ONLY)
+
+add_executable(dcalnet main.cpp sim_cmd.cpp reproduce_cmd.cpp check_cmd.cpp)
+target_include_directories(dcalnet PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(dcalnet PRIVATE dcalnet_cli_support dcalnet_config_kinds dcalnet::sim dcalnet::experiment
+  CLI11::CLI11 spdlog::spdlog dcalnet::warnings)
+
+# Rewrites docs/CONFIG.md from the schemas (tests/config fails while it is stale).
+add_custom_target(config-docs
+  COMMAND dcalnet check --write-reference ${PROJECT_SOURCE_DIR}/docs/CONFIG.md
+  DEPENDS dcalnet
+  COMMENT "Writing docs/CONFIG.md from the configuration schemas")
 
 # `dcalnet launch` (services/launcher/) exists only in DDS builds.
 if(DCALNET_BUILD_DDS)

@@ -137,34 +137,34 @@ TEST(QosLoader, GoodFileLoads) { EXPECT_EQ(qos_error(profile_file()), ""); }
 
 TEST(QosLoader, UnknownFieldNamesFileProfileAndKey) {
   expect_names(qos_error(profile_file() + "    ownership: exclusive\n"),
-               {"my_profile", "'ownership'", "unknown key"});
+               {"profiles.my_profile.ownership = 'exclusive'", "unknown key"});
 }
 
 TEST(QosLoader, BadEnumValueNamesKeyAndValue) {
   expect_names(qos_error(profile_file("reliability", "reliability: sometimes")),
-               {"my_profile", "'reliability'", "'sometimes'", "best_effort | reliable"});
-  expect_names(qos_error(profile_file("history", "history: keep_some")), {"'history'", "'keep_some'"});
+               {"profiles.my_profile.reliability = 'sometimes'", "best_effort | reliable"});
+  expect_names(qos_error(profile_file("history", "history: keep_some")), {"history = 'keep_some'"});
 }
 
 TEST(QosLoader, BadNumbersNameKeyAndValue) {
   expect_names(qos_error(profile_file("history_depth", "history_depth: abc")),
-               {"'history_depth'", "'abc'", "not an integer"});
-  expect_names(qos_error(profile_file("history_depth", "history_depth: 2.5")), {"'history_depth'", "'2.5'"});
-  expect_names(qos_error(profile_file("history_depth", "history_depth: 0")), {"'history_depth'", "out of range"});
-  expect_names(qos_error(profile_file("deadline_s", "deadline_s: -1")), {"'deadline_s'", "'-1'"});
-  expect_names(qos_error(profile_file("deadline_s", "deadline_s: .inf")), {"'deadline_s'"});
-  expect_names(qos_error(profile_file("max_samples", "max_samples: 0")), {"'max_samples'", "'0'"});
-  expect_names(qos_error(profile_file("max_samples", "max_samples: -2")), {"'max_samples'", "'-2'"});
+               {"history_depth = 'abc'", "expected an integer"});
+  expect_names(qos_error(profile_file("history_depth", "history_depth: 2.5")), {"history_depth = '2.5'"});
+  expect_names(qos_error(profile_file("history_depth", "history_depth: 0")), {"history_depth = '0'", "must be in [1, "});
+  expect_names(qos_error(profile_file("deadline_s", "deadline_s: -1")), {"deadline_s = '-1'"});
+  expect_names(qos_error(profile_file("deadline_s", "deadline_s: .inf")), {"deadline_s = '.inf'"});
+  expect_names(qos_error(profile_file("max_samples", "max_samples: 0")), {"max_samples = '0'"});
+  expect_names(qos_error(profile_file("max_samples", "max_samples: -2")), {"max_samples = '-2'"});
 }
 
 TEST(QosLoader, MissingKeyIsAnError) {
-  expect_names(qos_error(profile_file("latency_budget_s", "")), {"my_profile", "'latency_budget_s'", "missing"});
+  expect_names(qos_error(profile_file("latency_budget_s", "")), {"profiles.my_profile.latency_budget_s: required"});
 }
 
 TEST(QosLoader, InconsistentLimitsAreRejected) {
   // Cyclone and Fast DDS refuse depth > max_samples_per_instance at entity creation.
   expect_names(qos_error(profile_file("max_samples_per_instance", "max_samples_per_instance: 2")),
-               {"'history_depth'", "max_samples_per_instance"});
+               {"history_depth = '4'", "max_samples_per_instance"});
   auto limits = [](const std::string& ms, const std::string& mi, const std::string& mspi) {
     std::string f = profile_file();
     f = std::regex_replace(f, std::regex("max_samples: -1"), "max_samples: " + ms);
@@ -172,18 +172,19 @@ TEST(QosLoader, InconsistentLimitsAreRejected) {
     return std::regex_replace(f, std::regex("max_samples_per_instance: -1"), "max_samples_per_instance: " + mspi);
   };
   EXPECT_EQ(qos_error(limits("40", "10", "4")), "");
-  expect_names(qos_error(limits("3", "1", "5")), {"'max_samples_per_instance'", "exceeds max_samples"});
+  expect_names(qos_error(limits("3", "1", "5")), {"max_samples_per_instance = '5'", "exceeds max_samples"});
   // Fast DDS refuses max_samples < max_instances x max_samples_per_instance.
-  expect_names(qos_error(limits("39", "10", "4")), {"'max_samples'", "10 x 4"});
-  expect_names(qos_error(limits("40", "-1", "4")), {"'max_samples'", "is finite"});
+  expect_names(qos_error(limits("39", "10", "4")), {"max_samples = '39'", "10 x 4"});
+  expect_names(qos_error(limits("40", "-1", "4")), {"max_samples = '40'", "is finite"});
 }
 
 TEST(QosLoader, StructureErrors) {
-  expect_names(qos_error("profile:\n  a: {}\n"), {"'profile'", "unknown key"});
-  expect_names(qos_error("profiles: 3\n"), {"'profiles'"});
-  expect_names(qos_error(profile_file() + "  my_profile:" + kGoodProfile), {"defined twice"});
-  expect_names(qos_error("profiles:\n  p: [1, 2]\n"), {"profile 'p'", "mapping"});
-  expect_names(qos_error("profiles: {a: 1\n"), {"YAML syntax error"});
+  expect_names(qos_error("profile:\n  a: {}\n"), {"profile = '{a: {}}'", "unknown key"});
+  expect_names(qos_error("profiles: 3\n"), {"profiles = '3'"});
+  expect_names(qos_error("profiles: {}\n"), {"profiles = '{}'", "must not be empty"});
+  expect_names(qos_error(profile_file() + "  my_profile:" + kGoodProfile), {"profiles.my_profile", "given twice"});
+  expect_names(qos_error("profiles:\n  p: [1, 2]\n"), {"profiles.p = '[1, 2]'", "expected a map"});
+  expect_names(qos_error("profiles: {a: 1\n"), {"malformed YAML"});
 }
 
 TEST(QosLoader, MissingProfileAndFile) {
@@ -194,7 +195,7 @@ TEST(QosLoader, MissingProfileAndFile) {
   } catch (const dds::QosError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find(f.path().string()), std::string::npos) << m;
-    EXPECT_NE(m.find("'nope'"), std::string::npos) << m;
+    EXPECT_NE(m.find("profiles.nope: no such profile"), std::string::npos) << m;
     EXPECT_NE(m.find("my_profile"), std::string::npos) << m;  // lists what exists
   }
   EXPECT_THROW(dds::load_qos_file("/nonexistent/q.yaml"), dds::QosError);
@@ -256,18 +257,19 @@ TEST(TransportLoader, ExampleMultihostLoadsAndNamesNoRealNic) {
 }
 
 TEST(TransportLoader, ErrorsNameFileAndKey) {
-  expect_names(transport_error(std::string(kGoodTransport) + "  mtu: 9000\n"), {"'mtu'", "unknown key"});
+  expect_names(transport_error(std::string(kGoodTransport) + "  mtu: 9000\n"),
+               {"transport.mtu = '9000'", "unknown key"});
   expect_names(transport_error(std::regex_replace(kGoodTransport, std::regex("multicast: false"), "multicast: maybe")),
-               {"'multicast'", "'maybe'"});
+               {"transport.multicast = 'maybe'"});
   expect_names(transport_error(std::regex_replace(kGoodTransport, std::regex("peers: \\[127.0.0.1\\]"),
                                                   "peers: [localhost.x]")),
-               {"'peers'", "'localhost.x'", "IPv4"});
+               {"transport.peers[0] = 'localhost.x'", "IPv4"});
   expect_names(transport_error(std::regex_replace(kGoodTransport, std::regex("  shared_memory: false\n"), "")),
-               {"'shared_memory'", "missing"});
+               {"transport.shared_memory: required"});
   expect_names(transport_error(std::regex_replace(kGoodTransport, std::regex("32"), "0")),
-               {"'max_participants_per_host'", "'0'"});
+               {"transport.max_participants_per_host = '0'"});
   expect_names(transport_error(std::regex_replace(kGoodTransport, std::regex("peers: \\[127.0.0.1\\]"), "peers: []")),
-               {"'peers'", "nothing could be discovered"});
+               {"transport.peers = '[]'", "nothing could be discovered"});
 }
 
 // --- backend switch ----------------------------------------------------------------------------

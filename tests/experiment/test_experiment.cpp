@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 
 #include "experiment/experiment.hpp"
@@ -59,7 +60,7 @@ class ExperimentFile : public ::testing::Test {
       return e;
     }
     ADD_FAILURE() << "no ExperimentError for " << key << " = " << value;
-    return ExperimentError("", "", "", "");
+    return ExperimentError("no error");
   }
 
   fs::path dir_;
@@ -82,7 +83,7 @@ TEST_F(ExperimentFile, MinimalFileTakesTheDefaults) {
     EXPECT_EQ(p.enabled, p.name != "telemetry") << p.name;
     EXPECT_FALSE(p.restart) << p.name;
   }
-  EXPECT_EQ(e.plant.torque_limit.size(), 0) << "no clamp unless asked (the in-process loop has none)";
+  EXPECT_EQ(e.plant.torque_limit.size(), 0) << "no clamp unless the scenario asks";
   EXPECT_TRUE(e.links_file.empty());
 }
 
@@ -182,20 +183,20 @@ TEST_F(ExperimentFile, DomainsMustDiffer) {
 
 TEST_F(ExperimentFile, NegativeSeed) { expect_error(experiment("seed: -1\n"), "seed", "-1"); }
 
-TEST_F(ExperimentFile, TorqueLimitWrongLength) {
-  expect_error(experiment("plant: {torque_limit: [100]}\n"), "plant.torque_limit", "[100]");
+TEST_F(ExperimentFile, TorqueLimitMovedToTheScenario) {
+  const auto e = expect_error(experiment("plant: {torque_limit: [100, 80]}\n"), "plant.torque_limit", "[100, 80]");
+  EXPECT_NE(std::string(e.what()).find("moved to the scenario's arm.torque_limit"), std::string::npos) << e.what();
 }
 
-TEST_F(ExperimentFile, EmptyTorqueLimitMeansNoClamp) {
-  const auto e = experiment::load_experiment(experiment("plant: {torque_limit: []}\n"));
-  EXPECT_EQ(e.plant.torque_limit.size(), 0);
-  const auto f = experiment::load_experiment(experiment("plant: {torque_limit: [250, 80]}\n", "f.yaml"));
-  ASSERT_EQ(f.plant.torque_limit.size(), 2);
-  EXPECT_EQ(f.plant.torque_limit(1), 80.0);
-}
-
-TEST_F(ExperimentFile, TorqueLimitNotPositive) {
-  expect_error(experiment("plant: {torque_limit: [100, -1]}\n"), "plant.torque_limit[1]", "-1");
+TEST_F(ExperimentFile, ScenarioTorqueLimitReachesThePlantPolicy) {
+  // One setting: the scenario's arm.torque_limit; the plant's clamp takes it from there.
+  write(dir_ / "scenarios/limited.yaml", "timing: {duration: 0.5}\narm: {torque_limit: [250, 80]}\n");
+  const fs::path p = dir_ / "experiments/limited.yaml";
+  write(p, "scenario: ../scenarios/limited.yaml\n");
+  const auto e = experiment::load_experiment(p);
+  ASSERT_EQ(e.plant.torque_limit.size(), 2);
+  EXPECT_EQ(e.plant.torque_limit(1), 80.0);
+  EXPECT_EQ(e.scenario.torque_limit, e.plant.torque_limit);
 }
 
 TEST_F(ExperimentFile, RequiredServiceDisabled) {
@@ -212,7 +213,10 @@ TEST_F(ExperimentFile, MissingQosFile) {
   const fs::path p = dir_ / "experiments/noqos.yaml";
   write(p, "scenario: ../scenarios/short.yaml\ndds: {qos: ../qos/other.yaml, transport: "
            "../dds/loopback.yaml}\n");
-  expect_error(p, "dds.qos", (dir_ / "qos/other.yaml").lexically_normal().string());
+  // The value as the file wrote it; the reason names the resolved path.
+  const auto e = expect_error(p, "dds.qos", "../qos/other.yaml");
+  EXPECT_NE(std::string(e.what()).find((dir_ / "qos/other.yaml").lexically_normal().string()), std::string::npos)
+      << e.what();
 }
 
 TEST_F(ExperimentFile, UnknownLinkName) {
@@ -228,8 +232,10 @@ TEST_F(ExperimentFile, BadScenarioValueNamesTheScenarioFile) {
   write(dir_ / "scenarios/bad.yaml", "timing: {duration: -3}\n");
   const fs::path p = dir_ / "experiments/badscenario.yaml";
   write(p, "scenario: ../scenarios/bad.yaml\n");
-  const auto e = expect_error(p, "scenario.timing.duration", "-3");
+  // The key as the scenario file holds it, in that file, at its line.
+  const auto e = expect_error(p, "timing.duration", "-3");
   EXPECT_EQ(e.file(), (dir_ / "scenarios/bad.yaml").lexically_normal().string());
+  EXPECT_EQ(e.line(), 1);
   // …and says which experiment pulled it in.
   EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
 }
@@ -246,8 +252,10 @@ TEST_F(ExperimentFile, RoundTripIsExactAndAbsolute) {
       "links: {file: ../links/lossy.yaml, state: state, command: command}\nseed: 99\nrobot_id: 3\n"
       "table_chunk_rows: 250\ndiscovery_timeout_s: 7.5\n"
       "controller: {hold_periods: 3, damping: 2.5, state_deadline_s: 0.0025}\n"
-      "plant: {torque_limit: [150.5, 0.1], max_command_age_steps: 4, safe_hold_after: 9, "
+      "plant: {max_command_age_steps: 4, safe_hold_after: 9, "
       "safe_hold_damping: 11.0, lockstep_timeout_s: 0.25}\n"
+      "monitor: {drift: 0.25, instability_e: 0.3, deadline_misses: 0, link_loss_fraction: 0.125, "
+      "link_loss_min: 3, heartbeat_gap_s: 2.5, status_every: 50}\n"
       "processes:\n  planner: {backend: cyclone}\n  telemetry: {enabled: true}\n"
       "  controller: {restart: true, max_restarts: 1, extra_args: ['--crash-at', 'a b']}\n"));
   const std::string y = experiment::to_yaml(a);
@@ -271,9 +279,12 @@ TEST_F(ExperimentFile, RoundTripIsExactAndAbsolute) {
   EXPECT_EQ(b.table_chunk_rows, 250u);
   EXPECT_EQ(b.discovery_timeout_s, 7.5);
   EXPECT_EQ(b.controller.state_deadline_s, 0.0025);
-  EXPECT_EQ(b.plant.torque_limit(0), 150.5);
-  EXPECT_EQ(b.plant.torque_limit(1), 0.1);
   EXPECT_EQ(b.plant.lockstep_timeout_s, 0.25);
+  EXPECT_EQ(b.plant.max_command_age_steps, 4);
+  EXPECT_EQ(b.monitor.drift, 0.25);
+  EXPECT_EQ(b.monitor.deadline_misses, 0u);
+  EXPECT_EQ(b.monitor.link_loss_fraction, 0.125);
+  EXPECT_EQ(b.monitor.status_every, 50);
   EXPECT_EQ(b.process("planner")->backend, "cyclone");
   EXPECT_EQ(b.process("plant")->backend, "fastdds");
   EXPECT_TRUE(b.process("telemetry")->enabled);
@@ -290,6 +301,76 @@ TEST_F(ExperimentFile, InlineScenarioErrorsNameTheExperiment) {
            "dds: {qos: ../qos/dcalnet.yaml, transport: ../dds/loopback.yaml}\n");
   const auto e = expect_error(p, "scenario.arm.l1", "zero");
   EXPECT_NE(e.file().find(p.string()), std::string::npos) << e.file();
+}
+
+// ---- the environment ----
+
+/// Sets (or unsets, for nullptr) an environment variable for one scope.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    if (value) ::setenv(name, value, 1); else ::unsetenv(name);
+  }
+  ~ScopedEnv() {
+    if (old_) ::setenv(name_, old_->c_str(), 1); else ::unsetenv(name_);
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+TEST_F(ExperimentFile, EnvironmentGivesTheDefaultsAFileDoesNotSet) {
+  ScopedEnv dds("DCALNET_DDS", "fastdds"), cd("DCALNET_CONTROL_DOMAIN", "40"), td("DCALNET_TELEMETRY_DOMAIN", "41");
+  const auto e = experiment::load_experiment(experiment(""));
+  EXPECT_EQ(e.backend, "fastdds");
+  for (const auto& p : e.processes) EXPECT_EQ(p.backend, "fastdds") << p.name;
+  EXPECT_EQ(e.control_domain, 40);
+  EXPECT_EQ(e.telemetry_domain, 41);
+  // The file wins over the environment (a resolved file names everything, so services read what
+  // the launcher resolved whatever their environment).
+  const auto f = experiment::load_experiment(
+      experiment("backend: cyclone\ndomains: {control: 50, telemetry: 51}\n", "f.yaml"));
+  EXPECT_EQ(f.backend, "cyclone");
+  EXPECT_EQ(f.control_domain, 50);
+  const auto back = experiment::parse_experiment(experiment::to_yaml(e), dir_ / "resolved.yaml");
+  EXPECT_EQ(back.control_domain, 40);
+}
+
+TEST_F(ExperimentFile, BadEnvironmentIsBadInputNamingTheVariable) {
+  const fs::path file = experiment("");
+  {
+    ScopedEnv dds("DCALNET_DDS", "Cyclone-DDS");
+    const auto e = expect_error(file, "DCALNET_DDS", "Cyclone-DDS");
+    EXPECT_EQ(e.file(), "environment");
+  }
+  {
+    ScopedEnv cd("DCALNET_CONTROL_DOMAIN", "ten");
+    expect_error(file, "DCALNET_CONTROL_DOMAIN", "ten");
+  }
+  {
+    ScopedEnv cd("DCALNET_TELEMETRY_DOMAIN", "300");
+    expect_error(file, "DCALNET_TELEMETRY_DOMAIN", "300");
+  }
+  {
+    ScopedEnv cd("DCALNET_CONTROL_DOMAIN", "11");  // the telemetry default
+    expect_error(file, "DCALNET_CONTROL_DOMAIN", "11");
+  }
+}
+
+TEST_F(ExperimentFile, ValidateChecksAnEditedExperiment) {
+  auto e = experiment::load_experiment(experiment(""));
+  e.telemetry_domain = e.control_domain;
+  EXPECT_THROW(experiment::validate(e), ExperimentError);
+  e.telemetry_domain = 11;
+  e.scenario.duration = -1;
+  try {
+    experiment::validate(e);
+    FAIL() << "no error";
+  } catch (const ExperimentError& err) {
+    EXPECT_EQ(err.key(), "scenario.timing.duration");
+  }
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// YAML loading of deploy/links/*.yaml: presets load, bad input names file, link, key and value.
+// YAML loading of deploy/links/*.yaml: presets load, bad input names file, line, link.key and value.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -30,7 +30,7 @@ LinkConfigError error_of(const std::string& name, const std::string& text) {
     return e;
   }
   ADD_FAILURE() << "no error for:\n" << text;
-  return LinkConfigError("", "", "", "", "");
+  return LinkConfigError("no error");
 }
 
 TEST(LinkConfig, NonePresetIsUnimpaired) {
@@ -87,36 +87,38 @@ command:
 
 TEST(LinkConfig, UnknownKeyNamesFileLinkAndKey) {
   const auto e = error_of("unknown.yaml", "state:\n  delay_s: 0.001\n  jiter: {distribution: none}\n");
-  EXPECT_EQ(e.link(), "state");
-  EXPECT_EQ(e.key(), "jiter");
-  EXPECT_NE(std::string(e.what()).find("link 'state'"), std::string::npos) << e.what();
-  EXPECT_NE(std::string(e.what()).find("key 'jiter'"), std::string::npos) << e.what();
+  EXPECT_EQ(e.key(), "state.jiter");  // the link's name leads the dotted key
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_NE(std::string(e.what()).find(":3: state.jiter = '{distribution: none}': unknown key"), std::string::npos)
+      << e.what();
 }
 
 TEST(LinkConfig, KeyOfAnotherLossModelIsUnknown) {
   const auto e = error_of("model_key.yaml", "command:\n  loss: {model: bernoulli, p: 0.1, p_gb: 0.2}\n");
-  EXPECT_EQ(e.link(), "command");
-  EXPECT_EQ(e.key(), "loss.p_gb");
+  EXPECT_EQ(e.key(), "command.loss.p_gb");
+  EXPECT_NE(std::string(e.what()).find("only allowed with command.loss.model: gilbert_elliott"), std::string::npos)
+      << e.what();
 }
 
 TEST(LinkConfig, ProbabilityOutOfRangeNamesValue) {
   const auto e = error_of("prob.yaml", "state:\n  loss: {model: bernoulli, p: 1.5}\n");
-  EXPECT_EQ(e.key(), "loss.p");
+  EXPECT_EQ(e.key(), "state.loss.p");
   EXPECT_EQ(e.value(), "1.5");
   EXPECT_NE(std::string(e.what()).find("[0, 1]"), std::string::npos) << e.what();
 }
 
 TEST(LinkConfig, NegativeDelayAndNonNumbersAreRejected) {
-  EXPECT_EQ(error_of("neg.yaml", "state:\n  delay_s: -0.001\n").key(), "delay_s");
+  EXPECT_EQ(error_of("neg.yaml", "state:\n  delay_s: -0.001\n").key(), "state.delay_s");
   const auto e = error_of("nan.yaml", "state:\n  jitter: {distribution: uniform, width_s: abc}\n");
-  EXPECT_EQ(e.key(), "jitter.width_s");
+  EXPECT_EQ(e.key(), "state.jitter.width_s");
   EXPECT_EQ(e.value(), "abc");
   EXPECT_EQ(error_of("dist.yaml", "state:\n  jitter: {distribution: gauss, width_s: 0.1}\n").key(),
-            "jitter.distribution");
+            "state.jitter.distribution");
   EXPECT_EQ(error_of("ge.yaml", "state:\n  loss: {model: gilbert_elliott, p_gb: 0.1}\n").key(),
-            "loss.p_bg");  // missing
-  EXPECT_EQ(error_of("reo.yaml", "state:\n  reorder: {p: 0.1}\n").key(), "reorder.extra_delay_s");
-  EXPECT_EQ(error_of("dup.yaml", "state:\n  duplicate_p: -0.1\n").key(), "duplicate_p");
+            "state.loss.p_bg");  // missing
+  EXPECT_EQ(error_of("reo.yaml", "state:\n  reorder: {p: 0.1}\n").key(), "state.reorder.extra_delay_s");
+  EXPECT_EQ(error_of("dup.yaml", "state:\n  duplicate_p: -0.1\n").key(), "state.duplicate_p");
+  EXPECT_EQ(error_of("far.yaml", "state:\n  delay_s: 60\n").key(), "state.delay_s");  // 10 s at most
 }
 
 TEST(LinkConfig, MissingLinkAndMissingFileAreNamed) {
@@ -124,12 +126,13 @@ TEST(LinkConfig, MissingLinkAndMissingFileAreNamed) {
     load_link(kLinks / "none.yaml", "telemetry");
     FAIL();
   } catch (const LinkConfigError& e) {
-    EXPECT_EQ(e.link(), "telemetry");
+    EXPECT_EQ(e.key(), "telemetry");
     EXPECT_NE(std::string(e.what()).find("none.yaml"), std::string::npos);
   }
   EXPECT_THROW(load_links_file(kLinks / "does_not_exist.yaml"), LinkConfigError);
   EXPECT_THROW(parse_links("state: [1, 2", "broken"), LinkConfigError);
   EXPECT_THROW(parse_links("", "empty"), LinkConfigError);
+  EXPECT_THROW(parse_links("{}", "no links"), LinkConfigError);
 }
 
 TEST(LinkConfig, ValidateCatchesConfigsBuiltInCode) {
@@ -140,8 +143,8 @@ TEST(LinkConfig, ValidateCatchesConfigsBuiltInCode) {
     validate(c);
     FAIL();
   } catch (const LinkConfigError& e) {
-    EXPECT_EQ(e.key(), "reorder.p");
-    EXPECT_EQ(e.link(), "x");
+    EXPECT_EQ(e.key(), "x.reorder.p");
+    EXPECT_EQ(e.value(), "2");
   }
 }
 

@@ -1,5 +1,6 @@
 // Strict scenario parsing: one test per kind of error, each checking that file, dotted key and
-// value are named; the shipped cases match SCENARIOS.md; to_yaml round-trips.
+// value are named; the shipped cases match docs/SCENARIOS.md; physically absurd values are bad
+// input; to_yaml round-trips.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -28,10 +29,10 @@ ScenarioError expect_error(const std::string& text, const std::string& key, cons
     return e;
   }
   ADD_FAILURE() << "no ScenarioError for:\n" << text;
-  return ScenarioError("", "", "", "");
+  return ScenarioError("no error");
 }
 
-TEST(Scenario, ShippedCasesMatchScenariosMd) {
+TEST(Scenario, ShippedCasesMatchTheScenarioSpecification) {
   const Scenario c1 = load_scenario(kDir / "case1.yaml");
   const Scenario c2 = load_scenario(kDir / "case2.yaml");
   const Scenario c3 = load_scenario(kDir / "case3.yaml");
@@ -66,7 +67,7 @@ TEST(Scenario, ShippedCasesMatchScenariosMd) {
   EXPECT_EQ(c1.steps(), 20000);
   EXPECT_EQ(c3.steps(), 60000);
   EXPECT_DOUBLE_EQ(c3.disturbances.d_v.amplitude, 1.0);
-  // Unloaded and loaded Θ of SCENARIOS.md through the fixed-law resolution.
+  // Unloaded and loaded Θ of docs/SCENARIOS.md through the fixed-law resolution.
   const model::ScaraModel arm(c1.arm);
   Scenario s = c1;
   s.fixed_theta = FixedTheta::InitialTrue;
@@ -106,7 +107,11 @@ TEST(Scenario, OutOfRangeValuesAreNamed) {
 
 TEST(Scenario, ExplicitFixedThetaRules) {
   expect_error("controller: {theta_fixed: [1, 2, 3]}\n", "controller.theta_fixed", "[1, 2, 3]");
-  expect_error("controller: {fixed_theta: explicit}\n", "controller.theta_fixed", "null");
+  // A missing key has no value to quote: "file:line: controller.theta_fixed: required with …".
+  const auto e = expect_error("controller: {fixed_theta: explicit}\n", "controller.theta_fixed", "");
+  EXPECT_FALSE(e.has_value());
+  EXPECT_NE(std::string(e.what()).find("required with controller.fixed_theta: explicit"), std::string::npos)
+      << e.what();
   const Scenario s =
       parse_scenario("controller: {fixed_theta: explicit, theta_fixed: [1, 2, 3]}\n", "ok.yaml");
   EXPECT_EQ(s.fixed_theta, FixedTheta::Explicit);
@@ -146,7 +151,9 @@ TEST(Scenario, ErrorCarriesTheYamlLine) {
     parse_scenario("name: x\n\ncontroller:\n  K: [5, -1, 1]\n", "lines.yaml");
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("(line 4)"), std::string::npos) << e.what();
+    EXPECT_EQ(e.line(), 4);
+    EXPECT_EQ(std::string(e.what()).rfind("lines.yaml:4: controller.K[1] = '-1': must be in (0, 1000000]", 0), 0u)
+        << e.what();
   }
 }
 
@@ -170,6 +177,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.record_period, b.record_period);
   EXPECT_EQ(a.q0, b.q0);
   EXPECT_EQ(a.qd0, b.qd0);
+  EXPECT_EQ(a.torque_limit, b.torque_limit);
   EXPECT_EQ(a.seed, b.seed);
 }
 
@@ -190,6 +198,7 @@ TEST(Scenario, ToYamlRoundTripsExactly) {
   s.fixed_theta = FixedTheta::Explicit;
   s.theta_fixed_explicit = (ParamVec(3) << 1e-300, 2.5, 1.0 / 7.0).finished();
   s.seed = 18446744073709551615ull;
+  s.torque_limit = (Vec(2) << 1e5, 1.0 / 3.0).finished();
   const Scenario b = parse_scenario(to_yaml(s), "awkward.yaml");
   expect_same(s, b);
   EXPECT_EQ(b.theta_fixed_explicit, s.theta_fixed_explicit);
@@ -217,7 +226,8 @@ TEST(Scenario, CrossFieldErrorsQuoteTheFileText) {
   } catch (const ScenarioError& e) {
     EXPECT_EQ(e.key(), "timing.plant_substep");
     EXPECT_EQ(e.value(), "0.0003");
-    EXPECT_NE(std::string(e.what()).find("(line 3)"), std::string::npos) << e.what();
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_EQ(std::string(e.what()).rfind("x.yaml:3: timing.plant_substep = '0.0003': ", 0), 0u) << e.what();
   }
   // A cross-field check on a value the file did not give names the key with the default.
   Scenario s = default_scenario();
@@ -230,5 +240,100 @@ TEST(Scenario, CrossFieldErrorsQuoteTheFileText) {
     EXPECT_EQ(e.value(), "0.0003");
   }
 }
+}  // namespace
+}  // namespace dcalnet::scenario
+
+namespace dcalnet::scenario {
+namespace {
+
+TEST(Scenario, PhysicallyAbsurdValuesAreBadInput) {
+  // m1: 1e308 used to run to an "inf but bounded" result; every numeric key now has a range.
+  const auto e = expect_error("arm: {m1: 1e308}\n", "arm.m1", "1e308");
+  EXPECT_EQ(std::string(e.what()).rfind("bad.yaml:1: arm.m1 = '1e308': must be in (0, 1000] kg: ", 0), 0u) << e.what();
+  expect_error("arm: {l1: 1e-6}\n", "arm.l1", "1e-6");
+  expect_error("arm: {I2: 5e4}\n", "arm.I2", "5e4");
+  expect_error("payload: {mass: 2e3}\n", "payload.mass", "2e3");
+  expect_error("controller: {gains: {lambda_p: 1e9}}\n", "controller.gains.lambda_p", "1e9");
+  expect_error("controller: {theta_hat0: [0, 1e5, 0]}\n", "controller.theta_hat0[1]", "1e5");
+  expect_error("timing: {control_period: 2}\n", "timing.control_period", "2");
+  expect_error("initial_state: {qd: [0, 500]}\n", "initial_state.qd[1]", "500");
+  expect_error("disturbances: {d_v: {amplitude: 1e6}}\n", "disturbances.d_v.amplitude", "1e6");
+  // Cross-field: a disturbance above the plant's Nyquist rate, a move shorter than one period.
+  expect_error("disturbances: {d_q: {amplitude: 1, frequency_hz: 4999}}\ntiming: {plant_substep: 0.0005}\n",
+               "disturbances.d_q.frequency_hz", "4999");
+  expect_error("trajectory: {move_time: 0.0001}\n", "trajectory.move_time", "0.0001");
+  expect_error("trajectory: {kind: sinusoid, frequency: 600}\n", "trajectory.frequency", "600");
+}
+
+TEST(Scenario, EveryNumericKeyHasARange) {
+  // The reference (docs/CONFIG.md) shows an allowed range for every number: none is unbounded.
+  std::vector<config::Row> rows;
+  schema().rows(rows, default_scenario());
+  int numbers = 0;
+  for (const auto& r : rows) {
+    if (r.type.rfind("number", 0) != 0 && r.type.rfind("list of numbers", 0) != 0) continue;
+    ++numbers;
+    EXPECT_FALSE(r.allowed.empty()) << r.key;
+    EXPECT_NE(r.doc.find("Range: "), std::string::npos) << r.key << ": say why the range is what it is";
+  }
+  EXPECT_GE(numbers, 30);  // arm 10 + torque_limit, payload 3, trajectory 6, disturbances 9, …
+}
+
+TEST(Scenario, TorqueLimitIsOneValuePerJointOrNone) {
+  const Scenario none = parse_scenario("{}", "none.yaml");
+  EXPECT_EQ(none.torque_limit.size(), 0) << "no saturation unless asked";
+  EXPECT_EQ(none.plant_config().torque_limit.size(), 0);
+  const Scenario s = parse_scenario("arm: {torque_limit: [250, 80]}\n", "lim.yaml");
+  ASSERT_EQ(s.torque_limit.size(), 2);
+  EXPECT_EQ(s.torque_limit(1), 80.0);
+  EXPECT_EQ(s.plant_config().torque_limit, s.torque_limit) << "the plant saturates with the scenario's limit";
+  expect_error("arm: {torque_limit: [100]}\n", "arm.torque_limit", "[100]");
+  expect_error("arm: {torque_limit: [100, -1]}\n", "arm.torque_limit[1]", "-1");
+  expect_error("arm: {torque_limit: [100, 0]}\n", "arm.torque_limit[1]", "0");
+}
+
+TEST(Scenario, AnyKeyCanBeOverriddenByDottedPath) {
+  // What a study's axes do: set a key on the parsed document, decode again, get it checked.
+  config::Document doc = config::Document::load(kDir / "case2.yaml");
+  doc.set("arm.m1", "12.5");
+  doc.set("controller.K[1]", "2");
+  doc.set("arm.torque_limit", "[300, 100]");
+  const Scenario s = decode_scenario(doc);
+  EXPECT_EQ(s.arm.m1, 12.5);
+  EXPECT_EQ(s.gains.K_diag(1), 2.0);
+  EXPECT_EQ(s.torque_limit(0), 300.0);
+  EXPECT_EQ(s.arm.m2, 3.025) << "the rest of the file stays";
+  EXPECT_EQ(s.name, "case2");
+  doc.set("arm.m1", "1e308");
+  try {
+    (void)decode_scenario(doc);
+    FAIL() << "an override is checked like the file";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.key(), "arm.m1");
+    EXPECT_EQ(e.value(), "1e308");
+  }
+  // Addressing: the schema knows each key's type and range.
+  std::vector<config::Row> rows;
+  schema().rows(rows, default_scenario());
+  bool found = false;
+  for (const auto& r : rows) found = found || (r.key == "arm.m1" && r.allowed == "(0, 1000]");
+  EXPECT_TRUE(found);
+}
+
+TEST(Scenario, ValidateNamesTheKeyOfAnEditedScenario) {
+  Scenario s = default_scenario();
+  s.source_file = "edited";
+  s.duration = -1.0;
+  try {
+    validate(s);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()), "edited: timing.duration = '-1': must be in (0, 86400] s: a day; a run is at most 1 000 000 control periods anyway.");
+  }
+  s = default_scenario();
+  s.duration = 2000.0;  // 2e6 periods: more than the DCAL table holds
+  EXPECT_THROW(validate(s), ScenarioError);
+}
+
 }  // namespace
 }  // namespace dcalnet::scenario

@@ -1,0 +1,8 @@
+# The configuration layer (label `unit`: pure, also under ASan+UBSan), and the freshness of
+# docs/CONFIG.md against the schemas that generate it.
+include(GoogleTest)
+add_executable(test_config test_config.cpp test_config_docs.cpp)
+target_link_libraries(test_config PRIVATE dcalnet::config dcalnet_config_kinds GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_config PRIVATE DCALNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+dcalnet_set_warnings(test_config)
+gtest_discover_tests(test_config PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
