@@ -1,5 +1,5 @@
 #pragma once
-// The four laws of Sadegh & Horowitz (1990) behind one interface. See paper/NOTES.md.
+// The four laws of Sadegh & Horowitz (1990) behind one interface. See docs/MODEL.md.
 //   reference model (16)–(17): d/dt x̂_v = u,  u = ẍ_d − λ_p ė,  x̂_v(0) = ẋ_d(0) − λ_p e(0)
 //   e = x_p − x_d,  e_v = x_v − x̂_v,  F_p = σ_p I,  F_v = σ_v I
 //   ECCL (19):        τ = W(x_p,x_v,x̂_v,u) Θ  − F_v e_v − F_p e + c

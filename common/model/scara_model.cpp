@@ -98,7 +98,7 @@ void ScaraModel::bilinear_v(const ParamVec& theta, const Vec& xp, const Vec& w1,
   v[1] = a * w1[0] * w2[0];
 }
 
-// (11, corrected: + 0.25 m2 l2², see paper/NOTES.md), (12), (13), plus the tip point mass.
+// (11, corrected: + 0.25 m2 l2², see docs/MODEL.md), (12), (13), plus the tip point mass.
 ParamVec ScaraModel::theta(double payload_mass) const {
   if (!std::isfinite(payload_mass) || payload_mass < 0.0) {
     throw std::invalid_argument("ScaraModel::theta: payload_mass = " +

@@ -1,7 +1,7 @@
 #pragma once
 // The two-link direct-drive SCARA of section 2.2 (horizontal plane, g = 0), n = 2, r = 3.
 //   M = [[Θ1 + 2Θ3 c2, Θ2 + Θ3 c2], [Θ2 + Θ3 c2, Θ2]]
-//   Θ1 = I1 + I2 + (0.25 m1 + m2) l1² + 0.25 m2 l2²   (11, corrected: see paper/NOTES.md)
+//   Θ1 = I1 + I2 + (0.25 m1 + m2) l1² + 0.25 m2 l2²   (11, corrected: see docs/MODEL.md)
 //   Θ2 = I2 + 0.25 m2 l2² (12),  Θ3 = 0.5 m2 l1 l2 (13)
 //   tip payload m_L: ΔΘ = m_L (l1² + l2², l2², l1 l2)
 #include "model/arm_model.hpp"

@@ -1,5 +1,5 @@
 # EXAMPLE ONLY, never used by default: two hosts joined by a dedicated link, here the veth pair of
-# two network namespaces as in shared/ENVIRONMENT.md ("Several hosts on one machine"): this host
+# two network namespaces as in docs/DDS.md ("Several hosts on one machine"): this host
 # is 10.77.0.1 on veth-dcal0, its peer 10.77.0.2. For real hosts, put the dedicated interface and
 # the other hosts' addresses here, and keep discovery unicast unless the link is private.
 transport:

@@ -1,4 +1,4 @@
-# Case i of Sadegh & Horowitz (1990), section 4, made exact in /work/shared/paper/SCENARIOS.md:
+# Case i of Sadegh & Horowitz (1990), section 4, as docs/SCENARIOS.md defines it:
 # tip load 0 -> 10 kg (t = 4..8 s), no disturbance, repeated quintic move/dwell on both joints.
 name: case1
 description: "Case i: time-varying load 0 -> 10 kg, no disturbances (paper figs. 3-6)"

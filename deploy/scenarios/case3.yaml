@@ -1,4 +1,4 @@
-# Case iii of Sadegh & Horowitz (1990), section 4, made exact in /work/shared/paper/SCENARIOS.md:
+# Case iii of Sadegh & Horowitz (1990), section 4, as docs/SCENARIOS.md defines it:
 # as case i plus d_p = 0.5 sin(2pi 10 t) rad, d_v = 1.0 sin(2pi 15 t) rad/s, d_q = 5.0 sin(2pi 2 t) N m;
 # one quintic move 0 -> 1 rad in 1 s, then hold at 1 rad (regulation) for the rest of 60 s.
 name: case3

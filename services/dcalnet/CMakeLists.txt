@@ -1,6 +1,6 @@
 # `dcalnet`: the CLI. One .cpp per subcommand (sim, reproduce, check, launch), registered in main.cpp.
 add_library(dcalnet_cli_support STATIC figures.cpp report.cpp study.cpp)
-# (report.cpp judges the claims of paper/NOTES.md on the runs of `reproduce`)
+# (report.cpp judges the claims of section 4, docs/SCENARIOS.md, on the runs of `reproduce`)
 target_link_libraries(dcalnet_cli_support PUBLIC dcalnet::sim spdlog::spdlog PRIVATE dcalnet::warnings)
 target_include_directories(dcalnet_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 

@@ -436,7 +436,7 @@ void write_report(const Study& s, const std::vector<Claim>& claims) {
   o << "Errors are on the true state: e = x_p − x_d, e_v = ė + λ_p e (18), not on the disturbed "
        "measurement the controller sees. Θ̃ = Θ̂ − Θ(t) against the plant's true Θ(t).\n\n";
 
-  o << "## Claims (paper/NOTES.md, \"Claims to reproduce\")\n\n";
+  o << "## Claims (section 4 of the paper, as docs/SCENARIOS.md lists them)\n\n";
   std::string section;
   for (const auto& c : claims) {
     if (c.section != section) {
@@ -465,7 +465,7 @@ void write_report(const Study& s, const std::vector<Claim>& claims) {
     o << "**" << f.caption << "**\n\n![" << f.caption << "](" << f.file.string() << ")\n\n";
   }
   if (s.figures.empty()) o << "(gnuplot not available or --no-figures: none drawn)\n\n";
-  o << "## Scenarios\n\nAs in /work/shared/paper/SCENARIOS.md: the three cases of section 4 "
+  o << "## Scenarios\n\nAs in docs/SCENARIOS.md: the three cases of section 4 "
        "(`case1.yaml`, `case2.yaml`, `case3.yaml`); `case1-long` is case i run for longer to see "
        "where the estimates go; `case3-long` is case iii with ECAL run for longer (kept in memory); "
        "`theorem1` is `theorem1.yaml` (no Coulomb friction, constant load, e(0) ≠ 0) and "

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@ struct ReproduceArgs {
   double long_case3 = 300.0;
   bool no_figures = false;
   bool no_timing = false;
+  bool force = false;
 };
 
 /// deploy/scenarios from the working directory, else from beside the executable's source tree
@@ -180,6 +182,16 @@ int run_reproduce(const ReproduceArgs& a) {
   st.out = a.out;
   st.scenarios_dir = a.scenarios_dir.empty() ? default_scenarios_dir() : std::filesystem::path(a.scenarios_dir);
   st.jobs = a.jobs;
+  // Bad input is found before minutes of runs: a finished study is never overwritten silently, and
+  // every scenario must load (below).
+  std::error_code ec;
+  if (std::filesystem::exists(st.out / "report.md", ec) && !a.force)
+    throw std::invalid_argument("--out = '" + st.out.string() +
+                                "': holds a finished study (report.md); pass --force to overwrite it");
+  if (std::filesystem::exists(st.out, ec) && !std::filesystem::is_directory(st.out, ec))
+    throw std::invalid_argument("--out = '" + st.out.string() + "': exists and is not a folder");
+  if (!std::filesystem::is_directory(st.scenarios_dir, ec))
+    throw std::invalid_argument("--scenarios-dir = '" + st.scenarios_dir.string() + "': no such folder");
   std::filesystem::create_directories(st.out);
 
   std::vector<scenario::Scenario> cases;
@@ -277,6 +289,10 @@ void register_reproduce(CLI::App& root, Registry& reg) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-figures", args->no_figures, "do not draw figures");
   sub->add_flag("--no-timing", args->no_timing, "skip the control-step timing (efficiency claim)");
+  sub->add_flag("--force", args->force, "overwrite a finished study in --out");
+  sub->footer("Exit code 0 once report.md is written, whatever the verdicts (a claim the runs do not "
+              "show is a finding, not a failure); 2 for bad input (found before any run); 1 if a "
+              "run fails; 130 on Ctrl-C (the folder is then left without report.md).");
   reg.push_back({sub, [args] { return run_reproduce(*args); }});
 }
 

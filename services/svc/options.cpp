@@ -28,16 +28,23 @@ std::optional<ServiceOptions> parse_options(const std::string& service, int argc
   app.add_option("--dds", o.dds, "DDS backend of this process: cyclone | fastdds")
       ->check(CLI::IsMember({"cyclone", "fastdds"}));
   app.add_option("--out", out, "run folder (default: the experiment file's folder)");
-  app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error | off");
+  app.add_option("--log-level", o.log_level, "trace | debug | info | warn | error | critical | off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
+      ->capture_default_str();
+  app.set_version_flag("--version", "dcalnet-" + service + " (part of dcalnet; see dcalnet --version)");
   if (add_flags) add_flags(app);
   app.allow_extras(false);
+  app.footer(kExitCodeHelp);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     std::cout << app.help();
     return std::nullopt;
+  } catch (const CLI::CallForVersion& v) {
+    std::cout << v.what() << "\n";
+    return std::nullopt;
   } catch (const CLI::ParseError& e) {
-    throw std::invalid_argument("dcalnet-" + service + ": " + e.what());
+    throw std::invalid_argument("dcalnet-" + service + ": " + e.what());  // exit 2, not CLI11's code
   }
   o.experiment = experiment;
   o.out = out.empty() ? o.experiment.parent_path() : std::filesystem::path(out);

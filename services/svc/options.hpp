@@ -3,14 +3,17 @@
 // logging setup, and the stop flag raised by SIGINT/SIGTERM.
 //
 //   dcalnet-<service> --experiment <run>/experiment.yaml [--dds cyclone|fastdds] [--out <run>]
-//                     [--log-level trace|debug|info|warn|error|off]
+//                     [--log-level trace|debug|info|warn|error|critical|off] [--version]
 //
-// Exit codes (all services): 0 completed (or stopped on request), 1 failed at run time,
-// 2 bad input (command line, experiment file, scenario) — the message names file/key/value.
+// Exit codes: the one table of every dcalnet program (common/core/exit_codes.hpp, printed by
+// --help): 0 completed (or stopped on request), 1 failed at run time, 2 bad input (command line,
+// experiment file, scenario, environment) — the message names file/key/value.
 #include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
+
+#include "core/exit_codes.hpp"
 
 namespace CLI {
 class App;
@@ -18,9 +21,9 @@ class App;
 
 namespace dcalnet::svc {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailed = 1;
-inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitOk = kExitCompleted;
+inline constexpr int kExitFailed = dcalnet::kExitFailed;
+inline constexpr int kExitBadInput = dcalnet::kExitBadInput;
 
 struct ServiceOptions {
   std::string service;                 ///< "planner" | "controller" | …
@@ -32,8 +35,9 @@ struct ServiceOptions {
 
 /// Parses the contract above. `add_flags` lets a service add its own options to the parser (e.g.
 /// telemetry's --record, fault-injection flags of the experiment's extra_args); anything unknown
-/// is an error. Returns std::nullopt after printing --help (the caller exits 0); throws
-/// std::invalid_argument with the parser's message on bad input.
+/// is an error, and so is a --log-level that is not a level. Returns std::nullopt after printing
+/// --help or --version (the caller exits 0); throws std::invalid_argument with the parser's message
+/// (naming the option and the value) on bad input.
 std::optional<ServiceOptions> parse_options(const std::string& service, int argc, char** argv,
                                             const std::function<void(CLI::App&)>& add_flags = {});
 
