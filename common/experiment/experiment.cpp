@@ -93,6 +93,20 @@ Schema<MonitorPolicy> monitor_schema() {
   return s;
 }
 
+Schema<RealtimeSpec> realtime_schema() {
+  using R = RealtimeSpec;
+  Schema<R> s("the realtime knobs");
+  s.integer("priority", &R::priority).ge(0).le(99).why("SCHED_FIFO priorities are 1..99.")
+      .doc("SCHED_FIFO priority of the process's threads; 0 = the default scheduler. Refused by the "
+           "machine (no CAP_SYS_NICE, no RT budget): a warning, the run goes on.");
+  s.numbers("cpus", &R::cpus).ge(0).le(1023).why("CPU_SETSIZE is 1024.").doc("CPU affinity; [] = any CPU.");
+  s.boolean("lock_memory", &R::lock_memory).doc("mlockall(MCL_CURRENT | MCL_FUTURE) before the run.");
+  s.integer("prefault_mb", &R::prefault_mb).unit("MiB").le(4096)
+      .why("a service needs tens of MiB; 4 GiB is a typo.")
+      .doc("Heap touched and kept before the run (no page fault in the loop).");
+  return s;
+}
+
 Schema<ProcessSpec> process_schema() {
   using P = ProcessSpec;
   Schema<P> s("one service process");
@@ -107,6 +121,7 @@ Schema<ProcessSpec> process_schema() {
   s.integer("max_restarts", &P::max_restarts).ge(0).le(1000).why("a process restarted 1000 times is broken.")
       .doc("Restarts allowed before the run fails.");
   s.texts("extra_args", &P::extra_args).doc("Appended to its command line (tests: fault injection).");
+  s.sub("realtime", &P::realtime, realtime_schema());
   return s;
 }
 

@@ -56,6 +56,16 @@ struct EnvironmentDefaults {
 };
 EnvironmentDefaults environment_defaults();
 
+/// The realtime knobs of one process (`processes.<service>.realtime`), as ros2_control's realtime
+/// loop has them; the service applies them (svc::RealtimeSettings), a knob the machine refuses is a
+/// warning, and launcher.json reports what held.
+struct RealtimeSpec {
+  int priority = 0;            ///< SCHED_FIFO priority 1..99; 0 = the default scheduler
+  std::vector<int> cpus;       ///< CPU affinity (empty = any CPU)
+  bool lock_memory = false;    ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+  std::uint32_t prefault_mb = 0;  ///< heap touched and kept before the run [MiB]
+};
+
 /// One service process of the experiment.
 struct ProcessSpec {
   std::string name;              ///< "planner" | "controller" | "plant" | "monitor" | "telemetry"
@@ -65,6 +75,7 @@ struct ProcessSpec {
   bool restart = false;          ///< restart when it exits abnormally
   int max_restarts = 3;
   std::vector<std::string> extra_args;  ///< appended to its command line (tests: fault injection)
+  RealtimeSpec realtime;
 };
 
 /// What the controller does when states or table rows are missing (documented in the controller).

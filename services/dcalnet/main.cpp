@@ -122,13 +122,14 @@ int main(int argc, char** argv) {
   }
 
   if (help->parsed()) {
+    // The root's own help (app.help() would print the selected subcommand's: `help`'s).
     if (help_topic.empty()) {
-      std::fputs(app.help().c_str(), stdout);
+      std::fputs(app.get_formatter()->make_help(&app, app.get_name(), CLI::AppFormatMode::Normal).c_str(), stdout);
       return dcalnet::kExitCompleted;
     }
     const CLI::App* sub = find_sub(app, help_topic);
     if (!sub) return bad_input("unknown subcommand '" + help_topic + "' (subcommands: " + names_of(app) + ")");
-    std::fputs(sub->help().c_str(), stdout);
+    std::fputs(sub->help(app.get_name()).c_str(), stdout);  // exactly what `SUB --help` prints
     return dcalnet::kExitCompleted;
   }
 

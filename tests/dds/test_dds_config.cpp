@@ -366,7 +366,7 @@ TEST(Wire, BoundedVectorsRefuseOversizedSequences) {
 // --- no real NIC in any XML configuration --------------------------------------------------------
 
 TEST(NetworkConfigs, NoXmlUnderDeployOrCommonNamesARealInterface) {
-  // Only loopback may be configured by default (shared/ENVIRONMENT.md): an XML config that names
+  // Only loopback may be configured by default (docs/DDS.md): an XML config that names
   // eth*/en*/wl* in a NetworkInterface would send DDS traffic off the machine.
   const std::regex bad(R"(NetworkInterface[^>]*name\s*=\s*"(eth|en|wl)[^"]*")");
   int scanned = 0;
