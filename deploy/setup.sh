@@ -12,6 +12,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   nftables iproute2 procps
   libboost-dev libzstd-dev liblz4-dev zlib1g-dev chromium
+  openssl tcpdump openssh-client
 )
 # Node for the real-client tests and the dashboard's npm files: the machine image's node if it has
 # one (it brings npm), else Debian's.

@@ -30,10 +30,11 @@ if(GIT_FOUND)
 endif()
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/dcalnet_version.hpp @ONLY)
 
-add_executable(dcalnet main.cpp sim_cmd.cpp reproduce_cmd.cpp check_cmd.cpp)
+add_executable(dcalnet main.cpp sim_cmd.cpp reproduce_cmd.cpp check_cmd.cpp hosts_cmd.cpp)
 target_include_directories(dcalnet PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(dcalnet PRIVATE dcalnet_cli_support dcalnet_config_kinds dcalnet::sim dcalnet::experiment
-  CLI11::CLI11 spdlog::spdlog dcalnet::warnings)
+  dcalnet::hosts CLI11::CLI11 spdlog::spdlog dcalnet::warnings)
+add_dependencies(dcalnet dcalnet_hosts_guardian)  # `hosts up` and `launch --hosts` run it
 
 # Rewrites docs/CONFIG.md from the schemas (tests/config fails while it is stale).
 add_custom_target(config-docs

@@ -20,5 +20,6 @@ void register_sim(CLI::App& root, Registry& reg);
 void register_reproduce(CLI::App& root, Registry& reg);
 void register_check(CLI::App& root, Registry& reg);    ///< check_cmd.cpp
 void register_launch(CLI::App& root, Registry& reg);  ///< launch.cpp, DDS builds only
+void register_hosts(CLI::App& root, Registry& reg);   ///< hosts_cmd.cpp
 
 }  // namespace dcalnet::cli
