@@ -11,7 +11,7 @@
 
 add_library(dcalnet_dds_api STATIC names.cpp qos.cpp transport.cpp endpoint.cpp)
 add_library(dcalnet::dds_api ALIAS dcalnet_dds_api)
-target_link_libraries(dcalnet_dds_api PUBLIC dcalnet::core dcalnet::msg yaml-cpp spdlog::spdlog)
+target_link_libraries(dcalnet_dds_api PUBLIC dcalnet::core dcalnet::msg dcalnet::config yaml-cpp spdlog::spdlog)
 dcalnet_set_warnings(dcalnet_dds_api)
 
 # OFF builds without the Fast DDS driver even when its folder exists (its factory is then a stub).
