@@ -5,7 +5,7 @@
 # directly.
 add_library(dcalnet_loop STATIC
   controller_core.cpp plant_core.cpp monitor_core.cpp planner_core.cpp telemetry_core.cpp
-  table_transfer.cpp links.cpp)
+  table_transfer.cpp links.cpp lockstep_sim.cpp)
 add_library(dcalnet::loop ALIAS dcalnet_loop)
 target_include_directories(dcalnet_loop PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(dcalnet_loop

@@ -1,5 +1,6 @@
 #include "loop/controller_core.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -60,7 +61,18 @@ const ParamVec& ControllerCore::theta_hat() const {
   return started_ ? law_->theta_hat() : theta_start_;
 }
 
+void ControllerCore::set_row_source(RowSource source, std::uint64_t rows) {
+  if (!source || rows == 0) throw std::invalid_argument("ControllerCore: empty row source");
+  source_ = std::move(source);
+  source_rows_ = rows;
+}
+
 const TableRow& ControllerCore::row_for(std::uint64_t seq) {
+  if (source_) {
+    if (seq >= source_rows_) ++counters_.missing_rows;
+    source_(std::min(seq, source_rows_ - 1), source_row_);
+    return source_row_;
+  }
   if (seq < table_.rows.size()) return table_.rows[seq];
   ++counters_.missing_rows;
   return table_.rows.back();

@@ -39,6 +39,7 @@
 //   estimates the error as mean(e_meas) + mean(ė_meas)·(t − mean t), and resets from that. A
 //   window of whole periods of the sensor error cancels it (0.1 s: 10 Hz d_p, SCENARIOS.md).
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -83,7 +84,12 @@ class ControllerCore {
 
   /// The complete streamed table (checked: n, r of the arm; period of the scenario).
   void set_table(trajectory::DcalTable table);
-  bool has_table() const { return !table_.rows.empty(); }
+  /// Rows on demand instead of a stored table (in-process runs: a 300 s table holds ≈290 MB).
+  /// `source(k, row)` must fill row k exactly as build_dcal_table does (trajectory::dcal_row);
+  /// `rows` is the table's length (later seqs get the last row, counted in missing_rows).
+  using RowSource = std::function<void(std::uint64_t k, TableRow& row)>;
+  void set_row_source(RowSource source, std::uint64_t rows);
+  bool has_table() const { return !table_.rows.empty() || (source_ && source_rows_ > 0); }
   const trajectory::DcalTable& table() const { return table_; }
 
   /// Restart: start from this Θ̂ (the last published estimate) instead of Θ̂(0). Only before the
@@ -119,6 +125,9 @@ class ControllerCore {
   ControllerConfig cfg_;
   std::unique_ptr<control::ControlLaw> law_;
   trajectory::DcalTable table_;
+  RowSource source_;
+  std::uint64_t source_rows_ = 0;
+  TableRow source_row_;
   ParamVec theta_start_;
   std::optional<std::uint64_t> resumed_seq_;
   bool started_ = false;

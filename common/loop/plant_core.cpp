@@ -36,12 +36,6 @@ std::string_view to_string(CommandArbiter::Offer o) {
 
 CommandArbiter::CommandArbiter(const experiment::PlantPolicy& policy, int n) : policy_(policy), n_(n) {
   if (n_ < 1 || n_ > kMaxJoints) throw std::invalid_argument("CommandArbiter: n = " + std::to_string(n_));
-  if (policy_.torque_limit.size() != 0 && policy_.torque_limit.size() != n_)
-    bad_policy("torque_limit", std::to_string(policy_.torque_limit.size()) + " entries",
-               "needs " + std::to_string(n_) + " (one per joint)");
-  for (Eigen::Index i = 0; i < policy_.torque_limit.size(); ++i)
-    if (!(policy_.torque_limit[i] > 0.0))
-      bad_policy("torque_limit[" + std::to_string(i) + "]", std::to_string(policy_.torque_limit[i]), "must be > 0");
   if (policy_.max_command_age_steps < 0)
     bad_policy("max_command_age_steps", std::to_string(policy_.max_command_age_steps), "must be >= 0");
   if (policy_.safe_hold_after < 0)
@@ -156,16 +150,7 @@ const AppliedTorque& CommandArbiter::select(std::uint64_t k, const Vec& qd) {
   }
   applied_.state_seq = cur_state_seq_;
   applied_.have_command = have_;
-  applied_.clamped = false;
-  for (Eigen::Index i = 0; i < policy_.torque_limit.size(); ++i) {
-    const double lim = policy_.torque_limit[i];
-    const double v = applied_.tau[i];
-    if (v > lim || v < -lim) {
-      applied_.tau[i] = std::clamp(v, -lim, lim);
-      applied_.clamped = true;
-    }
-  }
-  if (applied_.clamped) ++counters_.clamped_steps;
+  applied_.saturated = false;  // the plant's drives saturate (PlantCore), not the arbiter
   return applied_;
 }
 
@@ -199,10 +184,13 @@ bool PlantCore::offer_lockstep(const dds::TorqueCommandMsg& cmd, StepDecision st
 }
 
 const AppliedTorque& PlantCore::apply_and_advance() {
-  const AppliedTorque& a = arbiter_.select(k_, m_.xv);
-  plant_.advance(a.tau, period_);
+  applied_ = arbiter_.select(k_, m_.xv);
+  plant_.advance(applied_.tau, period_);
+  // What reached the arm: the drives saturate at the scenario's arm.torque_limit.
+  applied_.tau = plant_.applied_torque();
+  applied_.saturated = plant_.saturated();
   ++k_;
-  return a;
+  return applied_;
 }
 
 LoopMonitor::LoopMonitor(std::uint64_t max_age_steps, std::uint64_t late_after, std::size_t window)

@@ -1,6 +1,7 @@
 #pragma once
 // PlantCore: the plant service without DDS — the simulated arm plus the hardware side's command
-// handling (validation, zero-order hold, clamp, safe hold) and the lockstep apply schedule.
+// handling (validation, zero-order hold, safe hold) and the lockstep apply schedule. Torque
+// saturation is the plant library's (plant::Plant, the scenario's arm.torque_limit), not here.
 // Unit-testable; the service (plant_service.hpp) only moves messages in and out of it.
 //
 // Commands (CommandArbiter):
@@ -19,14 +20,13 @@
 //       after safe_hold_after consecutive periods without a new valid command →
 //       "safe_hold": τ = −safe_hold_damping·q̇ (the plant's own sensor, what hardware would use),
 //       until a valid command arrives.
-//     then every τ_i is clamped to ±torque_limit_i (if a limit is given), counted.
 //   The outage is counted: periods in hold, periods in safe hold, episodes, the longest run.
 //
 // Step (PlantCore, both modes; the exact library-call order of the in-process loop):
 //   m = plant.measure()  → JointState k, PlantTruth k
 //   … commands offered …
-//   τ = select(k, m.xv)  → applied torque k
-//   plant.advance(τ, period)
+//   τ = select(k, m.xv)
+//   plant.advance(τ, period)  → applied torque k = τ saturated by the drives (Plant::applied_torque)
 // With no impairment and commands answering k applicable at k, τ_k is bit-for-bit what the
 // in-process loop computes, so a lockstep run reproduces `dcalnet sim` exactly.
 #include <array>
@@ -47,11 +47,11 @@ enum class AppliedKind : std::uint8_t { Command, Hold, SafeHold };
 std::string_view to_string(AppliedKind k);  ///< "cmd" | "hold" | "safe_hold"
 
 struct AppliedTorque {
-  Vec tau;                       ///< after clamp [N·m]
+  Vec tau;                       ///< selected; after apply_and_advance, as saturated by the plant [N·m]
   AppliedKind kind = AppliedKind::Hold;
   std::uint64_t state_seq = 0;   ///< state the applied command answered (0 before the first)
   bool have_command = false;     ///< false: no valid command yet (zero torque or safe hold)
-  bool clamped = false;
+  bool saturated = false;        ///< the plant's drives saturated τ (apply_and_advance only)
 };
 
 struct ArbiterCounters {
@@ -68,7 +68,6 @@ struct ArbiterCounters {
   std::uint64_t steps_safe_hold = 0;
   std::uint64_t safe_hold_episodes = 0;
   std::uint64_t longest_outage = 0;    ///< most consecutive steps without a new valid command
-  std::uint64_t clamped_steps = 0;
   std::uint64_t rejected() const {
     return rejected_size + rejected_nonfinite + rejected_stale + rejected_older + rejected_overflow;
   }
@@ -81,7 +80,7 @@ class CommandArbiter {
 
   enum class Offer { Accepted, Empty, BadSize, NonFinite, Stale, Older, Overflow };
 
-  /// Checks the policy (ranges, torque_limit size 0 or n); std::invalid_argument naming the key.
+  /// Checks the policy's ranges; std::invalid_argument naming the key.
   CommandArbiter(const experiment::PlantPolicy& policy, int n);
 
   Offer offer(const dds::TorqueCommandMsg& cmd, std::uint64_t now_step, std::uint64_t applicable_from);
@@ -142,7 +141,8 @@ class PlantCore {
   /// Lockstep: no answer to state k within lockstep_timeout (counted).
   void declare_timeout() { ++timeouts_; }
 
-  /// τ = select(k, m.xv); plant.advance(τ, period); ++k. Returns the applied torque of step k.
+  /// τ = select(k, m.xv); plant.advance(τ, period); ++k. Returns the torque applied at step k
+  /// (after the plant's saturation).
   const AppliedTorque& apply_and_advance();
 
   const plant::Plant& plant() const { return plant_; }
@@ -157,6 +157,7 @@ class PlantCore {
   double period_;
   std::uint64_t k_ = 0;
   Measurement m_;
+  AppliedTorque applied_;
   std::uint64_t lost_ = 0, timeouts_ = 0;
 };
 

@@ -40,8 +40,16 @@ Plant::Plant(std::shared_ptr<const model::ArmModel> arm, PlantConfig cfg)
   if (cfg_.q0.size() != n_) bad("q0 has " + std::to_string(cfg_.q0.size()) + " entries, arm has " + std::to_string(n_));
   if (cfg_.qd0.size() != n_) bad("qd0 has " + std::to_string(cfg_.qd0.size()) + " entries, arm has " + std::to_string(n_));
   if (!cfg_.q0.allFinite() || !cfg_.qd0.allFinite()) bad("q0/qd0 must be finite");
+  if (cfg_.torque_limit.size() != 0 && cfg_.torque_limit.size() != n_)
+    bad("torque_limit has " + std::to_string(cfg_.torque_limit.size()) + " entries, arm has " +
+        std::to_string(n_) + " (none, or one per joint)");
+  for (Eigen::Index i = 0; i < cfg_.torque_limit.size(); ++i)
+    if (!(cfg_.torque_limit[i] > 0.0) || !std::isfinite(cfg_.torque_limit[i]))
+      bad("torque_limit[" + std::to_string(i) + "] = " + std::to_string(cfg_.torque_limit[i]) +
+          " (must be > 0)");
   q_ = cfg_.q0;
   qd_ = cfg_.qd0;
+  applied_.setZero(n_);
   Vec zero = Vec::Zero(n_);
   classify(t_, zero);
 }
@@ -200,13 +208,29 @@ void Plant::substep(const Vec& tau, double h) {
   }
 }
 
+bool Plant::saturate(const Vec& tau, Vec& out) const {
+  out = tau;
+  bool any = false;
+  for (Eigen::Index i = 0; i < cfg_.torque_limit.size() && i < out.size(); ++i) {
+    const double lim = cfg_.torque_limit[i];
+    if (out[i] > lim || out[i] < -lim) {
+      out[i] = std::clamp(out[i], -lim, lim);
+      any = true;
+    }
+  }
+  return any;
+}
+
 void Plant::advance(const Vec& tau, double dt) {
   if (tau.size() != n_) bad("advance: tau has " + std::to_string(tau.size()) + " entries, arm has " + std::to_string(n_));
   if (!(dt > 0.0) || !std::isfinite(dt)) bad("advance: dt = " + std::to_string(dt) + " (must be > 0)");
+  // The drives deliver at most ±torque_limit: what exceeds it never reaches the arm.
+  saturated_ = saturate(tau, applied_);
+  if (saturated_) ++saturated_steps_;
   const long steps = std::max(1L, std::lround(dt / cfg_.substep));
   const double h = dt / static_cast<double>(steps);
-  for (long k = 0; k < steps; ++k) substep(tau, h);
-  classify(t_, tau);  // so stuck() reports the state at the new time under the held torque
+  for (long k = 0; k < steps; ++k) substep(applied_, h);
+  classify(t_, applied_);  // so stuck() reports the state at the new time under the held torque
 }
 
 }  // namespace dcalnet::plant

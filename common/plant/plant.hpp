@@ -3,6 +3,7 @@
 // fixed-step RK4 substeps, stick-slip friction (6) as a real stick/slip switch, a time-varying tip
 // payload (the truth Θ(t)), and the sinusoidal measurement and input disturbances of SCENARIOS.md.
 #include <array>
+#include <cstdint>
 #include <memory>
 
 #include "core/signals.hpp"
@@ -35,6 +36,9 @@ struct PlantConfig {
   PayloadSchedule payload;
   Disturbances disturbances;
   Vec q0, qd0;  ///< initial state (n entries)
+  /// |τ_i| saturation of the drives [N·m], n entries, or empty for none (the scenario's
+  /// arm.torque_limit).
+  Vec torque_limit;
 };
 
 /// The plant's integration scheme (what advance() does).
@@ -42,7 +46,8 @@ struct PlantConfig {
 ///   M(q, Θ(t)) q̈ + v(q, q̇, q̇) + c(q̇) = τ + d_q(t),   Θ(t) = arm.theta(payload.at(t)),
 ///   c_i = c_cm,i sign(q̇_i) + c_l,i q̇_i while joint i moves; stiction (6) while it rests.
 ///
-/// advance(τ, dt) holds τ (zero-order hold) over dt = N substeps of cfg.substep (N = round(dt /
+/// advance(τ, dt) first saturates τ per joint at ±torque_limit (the drives' limit; counted in
+/// saturated_steps()), then holds it (zero-order hold) over dt = N substeps of cfg.substep (N = round(dt /
 /// substep)). Each substep is one classic RK4 step with d_q and Θ evaluated at every stage time and
 /// the stick/slip mode frozen over the step:
 ///  1. Stick test at the start of the step. Joints with q̇_i exactly 0 and c_cm,i > 0 are candidates
@@ -73,8 +78,19 @@ class Plant {
   /// What a sensor reads now: q + d_p(t), q̇ + d_v(t).
   Measurement measure() const;
 
-  /// Applies τ (zero-order hold) plus d_q(t) for dt, in RK4 substeps. Allocates nothing.
+  /// Applies τ saturated at ±torque_limit (zero-order hold) plus d_q(t) for dt, in RK4 substeps.
+  /// Allocates nothing.
   void advance(const Vec& tau, double dt);
+
+  /// τ as the drives deliver it: each τ_i clamped to ±torque_limit_i (unchanged without a limit).
+  /// Returns whether any joint saturated.
+  bool saturate(const Vec& tau, Vec& out) const;
+  /// The torque the last advance() applied (after saturation); zeros before the first.
+  const Vec& applied_torque() const { return applied_; }
+  /// Whether the last advance() saturated a joint.
+  bool saturated() const { return saturated_; }
+  /// advance() calls in which at least one joint saturated (× dt = time saturated).
+  std::uint64_t saturated_steps() const { return saturated_steps_; }
 
  private:
   /// Joint accelerations for the current mode: stuck joints (mask) have q̈ = 0, free joints obey
@@ -91,6 +107,9 @@ class Plant {
   int n_ = 0;
   double t_ = 0.0;
   Vec q_, qd_;
+  Vec applied_;
+  bool saturated_ = false;
+  std::uint64_t saturated_steps_ = 0;
   std::array<bool, kMaxJoints> stuck_{};  ///< held by stiction during the current substep
   std::array<double, kMaxJoints> dir_{};  ///< Coulomb direction of a free joint, frozen per substep
   // Scratch (bounded Eigen types: no heap on the 1 kHz path).

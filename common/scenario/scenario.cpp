@@ -237,6 +237,7 @@ plant::PlantConfig Scenario::plant_config() const {
   c.disturbances = disturbances;
   c.q0 = q0;
   c.qd0 = qd0;
+  c.torque_limit = torque_limit;
   return c;
 }
 

@@ -73,6 +73,9 @@ struct Scenario {
   double plant_substep = 1e-4;    ///< [s]
   double record_period = 1e-3;    ///< timeseries row period [s] (multiple of control_period)
   Vec q0, qd0;                    ///< initial plant state
+  /// |τ_i| saturation of the drives [N·m]: n entries, or empty (the default) for none. The plant
+  /// saturates (plant::PlantConfig::torque_limit); there is no other torque clamp.
+  Vec torque_limit;
   std::uint64_t seed = 1;         ///< for anything random downstream (link emulation)
 
   int steps() const;              ///< round(duration / control_period)

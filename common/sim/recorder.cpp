@@ -105,6 +105,15 @@ void Recorder::add(const analysis::Sample& s, const Regressor* Wd) {
   if (k_ == 0) v_first_ = v;
   v_last_ = v;
   if (Wd) pe_.add(*Wd);
+  bool sat = false;
+  const Vec& lim = cfg_.scenario.torque_limit;
+  for (int i = 0; i < lim.size() && i < s.tau.size(); ++i) {
+    if (std::abs(s.tau(i)) >= lim(i)) {
+      sat = true;
+      ++saturated_joint_[static_cast<std::size_t>(i)];
+    }
+  }
+  if (sat) ++saturated_samples_;
   dwell_.add(s.t, s.vd, s.ad, s.theta_hat);
   drift_win_.add(s.t, s.theta_hat);
 
@@ -223,6 +232,13 @@ nlohmann::json Recorder::finish(const nlohmann::json& extra, bool complete) {
   j["rms_tau"] = vec_json(m.rms_tau);
   j["rms_tau_last4s"] = vec_json(m.rms_tau_last);
   j["max_abs_tau"] = vec_json(m.max_abs_tau);
+  // Time saturated: samples whose applied τ sat at arm.torque_limit, one control period each.
+  const double dt = cfg_.scenario.control_period;
+  nlohmann::json sat_each = nlohmann::json::array();
+  for (int i = 0; i < n_; ++i) sat_each.push_back(static_cast<double>(saturated_joint_[static_cast<std::size_t>(i)]) * dt);
+  j["saturated_s"] = static_cast<double>(saturated_samples_) * dt;
+  j["saturated_s_each"] = sat_each;
+  j["torque_limit"] = vec_json(cfg_.scenario.torque_limit);
   j["last_window_s"] = m.last_window;
   j["e_final"] = vec_json(m.e_final);
   j["ev_final"] = vec_json(m.ev_final);

@@ -3,13 +3,16 @@
 //   timeseries.csv  t,q1,q2,qd1,qd2,xd1,xd2,vd1,vd2,theta_hat1..3,theta1..3,tau1,tau2 (true state,
 //                   every record_period, %.17g)
 //   analysis.csv    t,e_norm,ev_norm,theta_err_norm,V24,V46,V56,V67,pe_index (same rows)
-//   summary.json    metrics of SCENARIOS.md + drift, PE and Lyapunov figures (see finish())
+//   summary.json    metrics of SCENARIOS.md + drift, PE and Lyapunov figures (see finish());
+//                   saturated_s: time a joint sat at the scenario's arm.torque_limit (the sample's
+//                   τ is what the drives applied, so |τ_i| = limit_i marks saturation)
 //   scenario.yaml   the resolved scenario
 // It receives samples one by one and assumes nothing about where they come from (the in-process
 // runner, or a monitor rebuilding them from DDS topics). Files are written as <name>.partial and
 // renamed when complete; if the Recorder is destroyed without finish() (an error, an exception),
 // it still flushes what it has and writes a summary with "complete": false.
 // With an empty `dir` nothing is written: metrics and the trace are kept in memory only.
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -88,6 +91,8 @@ class Recorder {
   int n_, r_;
   int record_every_, trace_every_;
   long k_ = 0, rows_ = 0;
+  long saturated_samples_ = 0;                   ///< samples with some |τ_i| at its limit
+  std::array<long, kMaxJoints> saturated_joint_{};
   analysis::InertiaBounds inertia_;
   double gamma_ = 0.0;
   analysis::RunMetrics metrics_;

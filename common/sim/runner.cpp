@@ -54,7 +54,8 @@ RunResult run(const scenario::Scenario& s, control::LawKind law, const RunOption
   const int n = arm->dof(), r = arm->param_count();
   const double dt = s.control_period;
   const auto traj = trajectory::make_trajectory(s.trajectory, n);
-  const auto table = trajectory::build_dcal_table(*traj, *arm, dt, s.duration, table_id(s));
+  const std::uint32_t tid = table_id(s);
+  TableRow row;
   res.table_s = seconds_since(t_start);
 
   RecorderConfig rc;
@@ -68,11 +69,12 @@ RunResult run(const scenario::Scenario& s, control::LawKind law, const RunOption
 
   plant::Plant plant(arm, s.plant_config());
   auto ctl = control::make_law(law, arm, s.gains);
-  ctl->reset(plant.measure(), table.rows.at(0), initial_theta(s, law, *arm));
+  trajectory::dcal_row(*traj, *arm, dt, 0, row);
+  ctl->reset(plant.measure(), row, initial_theta(s, law, *arm));
 
   analysis::Sample smp;
   smp.resize(n, r);
-  Vec tau = Vec::Zero(n);
+  Vec tau = Vec::Zero(n), applied = Vec::Zero(n);
   long k = 0;
   const auto t_loop = Clock::now();
   try {
@@ -81,7 +83,7 @@ RunResult run(const scenario::Scenario& s, control::LawKind law, const RunOption
         rec.stop_early(plant.time(), "cancelled", false);
         break;
       }
-      const TableRow& row = table.rows[static_cast<std::size_t>(k)];
+      trajectory::dcal_row(*traj, *arm, dt, static_cast<std::size_t>(k), row);
       const Measurement m = plant.measure();
       ctl->step(m, row, dt, tau);
 
@@ -93,7 +95,8 @@ RunResult run(const scenario::Scenario& s, control::LawKind law, const RunOption
       smp.ad = row.ad;
       smp.theta_hat = ctl->theta_hat();  // after the step: the estimate as the controller publishes it
       smp.theta = plant.theta_true();
-      smp.tau = tau;
+      plant.saturate(tau, applied);  // what the drives deliver (arm.torque_limit), as recorded over DDS
+      smp.tau = applied;
       smp.set_errors(s.gains.lambda_p);
       rec.add(smp, &row.Wd);
 
@@ -119,7 +122,7 @@ RunResult run(const scenario::Scenario& s, control::LawKind law, const RunOption
   extra["wall_s"] = res.wall_s;
   extra["table_build_s"] = res.table_s;
   extra["loop_s"] = res.loop_s;
-  extra["table_id"] = table.id;
+  extra["table_id"] = tid;
   res.summary = rec.finish(extra, k == steps);
   res.metrics = rec.metrics().report();
   res.bounded = res.metrics.bounded;

@@ -1,10 +1,12 @@
 #pragma once
 // The canonical in-process run, the reference the distributed lockstep system is compared to
 // bit for bit. Its order is the contract:
-//   table = build_dcal_table(trajectory, arm, control_period, duration, table_id(scenario))
-//   law.reset(plant.measure(), table.rows[0], θ0)      θ0 = Θ̂(0) (adaptive) or theta_fixed(arm)
+//   row k = trajectory::dcal_row(trajectory, arm, control_period, k)   (the DCAL table's row k,
+//           computed when needed: a long run's table would hold ≈1 kB a step)
+//   law.reset(plant.measure(), row 0, θ0)      θ0 = Θ̂(0) (adaptive) or theta_fixed(arm)
 //   for k in [0, steps):
-//     m = plant.measure();  law.step(m, rows[k], dt, τ);  record;  plant.advance(τ, dt)
+//     m = plant.measure();  law.step(m, row k, dt, τ);
+//     record (τ as the drives apply it: saturated at arm.torque_limit);  plant.advance(τ, dt)
 // A run stops early (bounded = false, never a crash) when the sample leaves the
 // DivergenceBound (non-finite state, |q̇| > 1e3, …) or the plant or law throws.
 #include <atomic>

@@ -154,18 +154,20 @@ DcalTable build_dcal_table(const Trajectory& traj, const model::ArmModel& arm, d
   table.r = arm.param_count();
   const auto steps = static_cast<std::size_t>(std::llround(duration / period));
   table.rows.resize(steps);
-  DesiredSample s;
-  for (std::size_t k = 0; k < steps; ++k) {
-    TableRow& row = table.rows[k];
-    // t = k·period (not an accumulated sum), so row k is exactly the sample the loop asks for.
-    row.t = static_cast<double>(k) * period;
-    traj.sample(row.t, s);
-    row.xd = s.xd;
-    row.vd = s.vd;
-    row.ad = s.ad;
-    arm.desired_regressor(row.xd, row.vd, row.ad, row.Wd);
-  }
+  for (std::size_t k = 0; k < steps; ++k) dcal_row(traj, arm, period, k, table.rows[k]);
   return table;
+}
+
+void dcal_row(const Trajectory& traj, const model::ArmModel& arm, double period, std::size_t k,
+              TableRow& row) {
+  // t = k·period (not an accumulated sum), so row k is exactly the sample the loop asks for.
+  DesiredSample s;
+  row.t = static_cast<double>(k) * period;
+  traj.sample(row.t, s);
+  row.xd = s.xd;
+  row.vd = s.vd;
+  row.ad = s.ad;
+  arm.desired_regressor(row.xd, row.vd, row.ad, row.Wd);
 }
 
 }  // namespace dcalnet::trajectory

@@ -59,6 +59,11 @@ struct DcalTable {
   std::vector<TableRow> rows;
 };
 
+/// Row k of the table (t = k·period, not an accumulated sum): what build_dcal_table stores, for
+/// callers that compute rows on demand instead of holding a long run's table (≈1 kB a row).
+void dcal_row(const Trajectory& traj, const model::ArmModel& arm, double period, std::size_t k,
+              TableRow& row);
+
 /// Rows k = 0 .. steps−1 with steps = round(duration / period).
 DcalTable build_dcal_table(const Trajectory& traj, const model::ArmModel& arm, double period,
                            double duration, std::uint32_t id);

@@ -5,8 +5,8 @@ target_link_libraries(dcalnet_cli_support PUBLIC dcalnet::sim spdlog::spdlog PRI
 target_include_directories(dcalnet_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(dcalnet main.cpp sim_cmd.cpp reproduce_cmd.cpp)
-target_link_libraries(dcalnet PRIVATE dcalnet_cli_support dcalnet::sim CLI11::CLI11 spdlog::spdlog
-  dcalnet::warnings)
+target_link_libraries(dcalnet PRIVATE dcalnet_cli_support dcalnet::sim dcalnet::loop CLI11::CLI11
+  spdlog::spdlog dcalnet::warnings)
 
 # `dcalnet launch` (services/launcher/) exists only in DDS builds.
 if(DCALNET_BUILD_DDS)

@@ -92,7 +92,7 @@ int PlantService::run() {
           {"steps_done", done}, {"steps_planned", steps}, {"mode", experiment::to_string(e_.mode)},
           {"applied_commands", a.steps_command}, {"hold_steps", a.steps_hold},
           {"safe_hold_steps", a.steps_safe_hold}, {"safe_hold_episodes", a.safe_hold_episodes},
-          {"longest_outage_steps", a.longest_outage}, {"clamped_steps", a.clamped_steps},
+          {"longest_outage_steps", a.longest_outage}, {"saturated_steps", core.plant().saturated_steps()},
           {"empty_answers", a.empty},
           {"rejected", {{"total", a.rejected()}, {"non_finite", a.rejected_nonfinite},
                         {"stale", a.rejected_stale}, {"older", a.rejected_older},

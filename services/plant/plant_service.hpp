@@ -13,7 +13,8 @@
 //     out dcalnet/plant_truth     PlantTruthMsg     QoS `truth` (reliable, keep-last 1000), per step:
 //                                 true q, q̇, Θ(t), payload.
 //     out dcalnet/applied_torque  TorqueCommandMsg  QoS `truth`, per step: seq = k, state_seq = the
-//                                 state the applied command answered, τ after the clamp,
+//                                 state the applied command answered, τ after the drives'
+//                                 saturation (scenario arm.torque_limit),
 //                                 law = "cmd" | "hold" | "safe_hold".
 //     out dcalnet/link_stats      LinkStatsMsg      QoS `telemetry`, every second and at the end:
 //                                 "command" (what arrived of the controller's commands, one-way
@@ -23,7 +24,7 @@
 //     out dcalnet/heartbeat (ServiceNode): t = plant time; detail = counters as JSON while
 //                                 running; at the end Stopped "done", then waits for Stop.
 //   parameters: scenario (arm, payload, disturbances, q0, control_period, plant_substep,
-//     duration), plant policy (torque_limit, max_command_age_steps, safe_hold_after,
+//     duration), plant policy (max_command_age_steps, safe_hold_after,
 //     safe_hold_damping, lockstep_timeout_s), links.command (+ links.state for lockstep delays), seed.
 // Modes:
 //   realtime — ticks on CLOCK_MONOTONIC absolute deadlines (clock_nanosleep) at the control rate;

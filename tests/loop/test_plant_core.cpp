@@ -17,7 +17,6 @@ using loop::AppliedKind;
 
 experiment::PlantPolicy policy(int max_age = 20, int safe_after = 50) {
   experiment::PlantPolicy p;
-  p.torque_limit = Vec::Constant(2, 100.0);
   p.max_command_age_steps = max_age;
   p.safe_hold_after = safe_after;
   p.safe_hold_damping = 20.0;
@@ -68,18 +67,24 @@ TEST(CommandArbiter, StaleCommandsAreRejected) {
   EXPECT_EQ(b.counters().rejected_stale, 1u);
 }
 
-TEST(CommandArbiter, ClampsToTheTorqueLimit) {
+TEST(CommandArbiter, PassesTorqueThroughThePlantSaturates) {
+  // The arbiter selects; the drives' limit is the plant's (scenario arm.torque_limit).
   loop::CommandArbiter a(policy(), 2);
   a.offer(cmd(0, 250.0, -40.0), 0, 0);
-  const auto& t = a.select(0, kQd);
-  EXPECT_EQ(t.kind, AppliedKind::Command);
-  EXPECT_TRUE(t.clamped);
+  EXPECT_EQ(a.select(0, kQd).tau, (Vec(2) << 250.0, -40.0).finished());
+  auto arm = std::make_shared<const model::ScaraModel>(model::ScaraParams{});
+  plant::PlantConfig pc;
+  pc.torque_limit = Vec::Constant(2, 100.0);
+  loop::PlantCore core(arm, pc, policy(), 1e-3);
+  core.measure();
+  core.offer_now(cmd(0, 250.0, -40.0));
+  const auto& t = core.apply_and_advance();
+  EXPECT_TRUE(t.saturated);
   EXPECT_EQ(t.tau, (Vec(2) << 100.0, -40.0).finished());
-  a.offer(cmd(1, -1e9, 1e9), 1, 1);
-  EXPECT_EQ(a.select(1, kQd).tau, (Vec(2) << -100.0, 100.0).finished());
-  a.offer(cmd(2, 3.0, 4.0), 2, 2);
-  EXPECT_FALSE(a.select(2, kQd).clamped);
-  EXPECT_EQ(a.counters().clamped_steps, 2u);
+  core.measure();
+  core.offer_now(cmd(1, 3.0, 4.0));
+  EXPECT_FALSE(core.apply_and_advance().saturated);
+  EXPECT_EQ(core.plant().saturated_steps(), 1u);
 }
 
 TEST(CommandArbiter, ZeroOrderHoldThenSafeHoldAfterNPeriods) {
@@ -239,12 +244,12 @@ TEST(CommandArbiter, SelectAndOfferAllocateNothing) {
 
 TEST(CommandArbiter, BadPolicyNamesTheKey) {
   auto p = policy();
-  p.torque_limit = Vec::Ones(3);
+  p.safe_hold_damping = -1.0;
   try {
     loop::CommandArbiter a(p, 2);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("plant.torque_limit"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plant.safe_hold_damping"), std::string::npos) << e.what();
   }
   p = policy();
   p.safe_hold_after = -1;

@@ -1,0 +1,198 @@
+#include "loop/lockstep_sim.hpp"
+
+#include <chrono>
+#include <memory>
+
+#include "analysis/metrics.hpp"
+#include "analysis/sample.hpp"
+#include "loop/controller_core.hpp"
+#include "loop/links.hpp"
+#include "loop/monitor_core.hpp"
+#include "loop/plant_core.hpp"
+#include "loop/table_transfer.hpp"
+#include "model/scara_model.hpp"
+
+namespace dcalnet::loop {
+
+namespace {
+
+/// The plant's counters under the names the plant service puts in its heartbeat detail (the
+/// monitor's network.json reads them from there).
+nlohmann::json plant_counters(const PlantCore& core, std::uint64_t done, std::uint64_t steps,
+                              const char* diverged) {
+  const auto& a = core.arbiter().counters();
+  return {{"steps_done", done},
+          {"steps_planned", steps},
+          {"mode", "lockstep"},
+          {"applied_commands", a.steps_command},
+          {"hold_steps", a.steps_hold},
+          {"safe_hold_steps", a.steps_safe_hold},
+          {"safe_hold_episodes", a.safe_hold_episodes},
+          {"longest_outage_steps", a.longest_outage},
+          {"saturated_steps", core.plant().saturated_steps()},
+          {"empty_answers", a.empty},
+          {"rejected",
+           {{"total", a.rejected()},
+            {"non_finite", a.rejected_nonfinite},
+            {"stale", a.rejected_stale},
+            {"older", a.rejected_older},
+            {"bad_size", a.rejected_size},
+            {"overflow", a.rejected_overflow}}},
+          {"superseded", a.superseded},
+          {"commands_lost_emulated", core.commands_lost()},
+          {"lockstep_timeouts", core.timeouts()},
+          {"diverged", diverged ? nlohmann::json(diverged) : nlohmann::json(nullptr)}};
+}
+
+nlohmann::json controller_counters(const ControllerCore& c) {
+  const auto& k = c.counters();
+  return {{"answered", k.states_answered}, {"dropped", k.states_dropped},
+          {"skipped", k.states_skipped},   {"ignored", k.states_ignored},
+          {"invalid", k.states_invalid},   {"missing_rows", k.missing_rows},
+          {"deadline_misses", 0},          {"dds_deadline_missed", 0}};
+}
+
+dds::HeartbeatMsg beat(const char* service, const nlohmann::json& counters) {
+  dds::HeartbeatMsg h;
+  h.service = service;
+  h.state = dds::ServiceState::Stopped;
+  h.detail = counters.dump();
+  return h;
+}
+
+}  // namespace
+
+LockstepSimResult run_lockstep(const experiment::Experiment& e, const LockstepSimOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const scenario::Scenario& s = e.scenario;
+  const auto arm = std::make_shared<const model::ScaraModel>(s.arm);
+  const int n = arm->dof();
+  const double period = s.control_period;
+  const auto steps = static_cast<std::uint64_t>(s.steps());
+
+  // --- the cores, configured as the services configure them -------------------------------
+  ControllerConfig cc;
+  cc.law = e.law;
+  cc.gains = s.gains;
+  cc.theta0 = control::is_adaptive(e.law) ? s.theta_hat0 : s.theta_fixed(*arm);
+  cc.period = period;
+  cc.policy = e.controller;
+  cc.robot_id = e.robot_id;
+  ControllerCore ctl(arm, cc);
+  const auto traj = trajectory::make_trajectory(s.trajectory, n);
+  ctl.set_row_source([&](std::uint64_t k, TableRow& row) { trajectory::dcal_row(*traj, *arm, period, k, row); },
+                     steps);
+
+  PlantCore plant(arm, s.plant_config(), e.plant, period);
+
+  MonitorConfig mc;
+  mc.scenario = s;
+  mc.law = e.law;
+  mc.out_dir = opt.out_dir;
+  mc.thresholds = e.monitor;
+  if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
+  MonitorCore mon(mc);
+
+  // One emulator per link: every decision is a pure function of (seed, link name, seq), so the
+  // controller's twin and the plant's copy of the same link agree with this one.
+  linkemu::LinkEmulator state_link(link_config(e, LinkRole::State), e.seed);
+  linkemu::LinkEmulator cmd_link(link_config(e, LinkRole::Command), e.seed);
+  const auto step_base = linkemu::TimeBase::lockstep(period);
+
+  dds::JointStateMsg st;
+  st.robot_id = e.robot_id;
+  dds::PlantTruthMsg truth;
+  truth.robot_id = e.robot_id;
+  dds::TorqueCommandMsg cmd, applied;
+  applied.robot_id = e.robot_id;
+  dds::ParamEstimateMsg est;
+  analysis::Sample smp;
+  smp.resize(n, arm->param_count());
+  const analysis::DivergenceBound bound;
+  const char* diverged = nullptr;
+  bool cancelled = false;
+
+  std::uint64_t k = 0;
+  for (; k < steps; ++k) {
+    if (opt.cancel && opt.cancel->load(std::memory_order_relaxed)) {
+      cancelled = true;
+      break;
+    }
+    const Measurement& m = plant.measure();
+    st.seq = k;
+    st.plant_time = m.t;
+    st.q = m.xp;
+    st.qd = m.xv;
+    truth.seq = k;
+    truth.t = m.t;
+    truth.theta = plant.plant().theta_true();
+    truth.payload_mass = plant.plant().payload_mass();
+    truth.q = plant.plant().q();
+    truth.qd = plant.plant().qd();
+    mon.on_truth(truth);
+
+    const LockstepFate fs = lockstep_fate(state_link, step_base, k);
+    if (fs.lost) {
+      ctl.answer_dropped(k, cmd);
+    } else if (ctl.answer(st, cmd, est) == ControllerCore::Answer::Command) {
+      mon.on_estimate(est);
+    }
+    const LockstepFate fc = lockstep_fate(cmd_link, step_base, k);
+    plant.offer_lockstep(cmd, {fs.lost, fs.delay_steps}, {fc.lost, fc.delay_steps});
+
+    const AppliedTorque& a = plant.apply_and_advance();
+    applied.seq = k;
+    applied.state_seq = a.state_seq;
+    applied.tau = a.tau;
+    const std::string_view kind = to_string(a.kind);
+    applied.law.assign(kind.data(), kind.size());
+    mon.on_applied(applied);
+
+    smp.q = truth.q;
+    smp.qd = truth.qd;
+    smp.theta_hat = truth.theta;  // the plant does not know Θ̂; the monitor checks it
+    smp.tau = a.tau;
+    diverged = analysis::divergence_reason(smp, bound);
+    mon.process();
+    if (diverged) {
+      ++k;
+      break;
+    }
+    // Once the monitor has stopped recording (it saw Θ̂ or τ leave the bound) nothing more can
+    // reach the run folder's rows.
+    if (mon.stopped_recording()) {
+      ++k;
+      break;
+    }
+    if (opt.progress && (k + 1) % static_cast<std::uint64_t>(opt.progress_every) == 0)
+      opt.progress(static_cast<long>(k + 1), static_cast<long>(steps));
+  }
+  const std::uint64_t done = k;
+  if (opt.progress) opt.progress(static_cast<long>(done), static_cast<long>(steps));
+  mon.process(true, done);  // rows whose estimate never came (the last states lost)
+
+  LockstepSimResult r;
+  r.steps_planned = static_cast<long>(steps);
+  r.steps_done = static_cast<long>(done);
+  mon.on_heartbeat(beat("plant", plant_counters(plant, done, steps, diverged)), 0.0);
+  mon.on_heartbeat(beat("controller", controller_counters(ctl)), 0.0);
+  const bool ran_all = done == steps && !cancelled;
+  std::string reason = cancelled ? "cancelled" : ran_all ? "" : "plant ended early";
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json extra = {{"source", "sim --experiment"},
+                                {"mode", "lockstep"},
+                                {"experiment", e.name},
+                                {"steps_planned", steps},
+                                {"plant_steps_done", done},
+                                {"table_id", table_id_for(s)},
+                                {"wall_s", r.wall_s}};
+  r.summary = mon.finish(ran_all, reason, extra);
+  r.network = mon.network_json();
+  r.bounded = r.summary.value("bounded", false) && !diverged;
+  r.complete = r.summary.value("complete", false);
+  r.stop_reason = r.summary.value("stop_reason", std::string());
+  if (r.stop_reason.empty() && diverged) r.stop_reason = std::string("diverged: ") + diverged;
+  return r;
+}
+
+}  // namespace dcalnet::loop

@@ -1,0 +1,60 @@
+#pragma once
+// An experiment run in process with the lockstep semantics of `dcalnet launch FILE --mode
+// lockstep`, by driving the services' own cores (no DDS, no threads, no wall clock):
+//
+//   per step k (the plant service's order, services/plant/plant_service.cpp):
+//     m = PlantCore::measure()                      → JointState k, PlantTruth k (monitor)
+//     fate of state k on the state link (LinkEmulator::decide, seeded: the same draw the
+//       controller's twin and the plant's state_fate make)
+//       lost → ControllerCore::answer_dropped(k)    (empty command: "the state was lost")
+//       else → ControllerCore::answer(state k)      → command, ParamEstimate k (monitor)
+//     fate of the command answering k on the command link
+//     PlantCore::offer_lockstep(cmd, fate_state, fate_cmd)  (applicable from k + d_s(k) + d_c(k))
+//     PlantCore::apply_and_advance()                → applied torque k (monitor)
+//     the plant's divergence check (true state, applied τ) ends the run as the service does
+//     MonitorCore::process()                        → rows of the run folder
+//
+// Over DDS in lockstep the plant waits for the one answer to state k before publishing k + 1, the
+// controller answers every state at once (its emulator applies only losses; delays are the
+// plant's), and every message arrives (reliable QoS), so the services see exactly this sequence;
+// the monitor rebuilds rows from the same three messages. Hence the in-process timeseries.csv is
+// byte-identical to the distributed one (tests/study: every link preset, both vendors, mixed).
+// Lockstep timeouts (a real message that never came) cannot happen in process.
+//
+// The DCAL table is not stored: the controller gets rows on demand (trajectory::dcal_row, the
+// planner's arithmetic), so a long horizon costs no memory (a 300 s table would take ≈290 MB).
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "experiment/experiment.hpp"
+
+namespace dcalnet::loop {
+
+struct LockstepSimOptions {
+  std::filesystem::path out_dir;  ///< run folder; "" = in memory only (summary and network kept)
+  /// Called every `progress_every` steps and once at the end with (steps done, steps planned).
+  std::function<void(long, long)> progress;
+  long progress_every = 1000;
+  const std::atomic<bool>* cancel = nullptr;  ///< set → stop at the next step ("cancelled")
+};
+
+struct LockstepSimResult {
+  long steps_planned = 0, steps_done = 0;
+  bool bounded = true;
+  bool complete = true;     ///< every planned step ran and every row was recorded
+  std::string stop_reason;  ///< "" when complete
+  nlohmann::json summary;   ///< summary.json (the monitor's Recorder)
+  nlohmann::json network;   ///< network.json (counters of the plant and controller cores)
+  double wall_s = 0.0;
+};
+
+/// Runs `e` (its scenario, law, links, seed and policies) in process. Throws std::invalid_argument
+/// (bad policy) or linkemu::LinkConfigError (bad links file) before the first step.
+LockstepSimResult run_lockstep(const experiment::Experiment& e, const LockstepSimOptions& opt = {});
+
+}  // namespace dcalnet::loop
