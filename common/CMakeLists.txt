@@ -1,6 +1,7 @@
 # Pure libraries (no DDS in any of them but dds/, which is the adapter). Each folder is one target,
 # aliased dcalnet::<folder>. Headers are included as "<folder>/<file>.hpp" from common/.
-set(DCALNET_COMMON_LIBS core model trajectory control plant analysis scenario sim linkemu experiment loop)
+set(DCALNET_COMMON_LIBS core model trajectory control plant analysis scenario sim linkemu experiment loop
+  study)
 foreach(lib IN LISTS DCALNET_COMMON_LIBS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
     add_subdirectory(${lib})

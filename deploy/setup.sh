@@ -11,6 +11,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   nftables iproute2 procps
+  libssl-dev
 )
 
 missing=()

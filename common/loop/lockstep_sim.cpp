@@ -95,8 +95,8 @@ LockstepSimResult run_lockstep(const experiment::Experiment& e, const LockstepSi
 
   // One emulator per link: every decision is a pure function of (seed, link name, seq), so the
   // controller's twin and the plant's copy of the same link agree with this one.
-  linkemu::LinkEmulator state_link(link_config(e, LinkRole::State), e.seed);
-  linkemu::LinkEmulator cmd_link(link_config(e, LinkRole::Command), e.seed);
+  linkemu::LinkEmulator state_link(opt.state_link ? *opt.state_link : link_config(e, LinkRole::State), e.seed);
+  linkemu::LinkEmulator cmd_link(opt.command_link ? *opt.command_link : link_config(e, LinkRole::Command), e.seed);
   const auto step_base = linkemu::TimeBase::lockstep(period);
 
   dds::JointStateMsg st;

@@ -27,11 +27,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "experiment/experiment.hpp"
+#include "linkemu/link_config.hpp"
 
 namespace dcalnet::loop {
 
@@ -41,6 +43,9 @@ struct LockstepSimOptions {
   std::function<void(long, long)> progress;
   long progress_every = 1000;
   const std::atomic<bool>* cancel = nullptr;  ///< set → stop at the next step ("cancelled")
+  /// Links given in code instead of the experiment's links file (a study's grid point); the
+  /// names must be the ones the services would use ("state", "command": the RNG key).
+  std::optional<linkemu::LinkConfig> state_link, command_link;
 };
 
 struct LockstepSimResult {

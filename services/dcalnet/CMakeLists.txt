@@ -4,8 +4,8 @@ add_library(dcalnet_cli_support STATIC figures.cpp report.cpp study.cpp)
 target_link_libraries(dcalnet_cli_support PUBLIC dcalnet::sim spdlog::spdlog PRIVATE dcalnet::warnings)
 target_include_directories(dcalnet_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_executable(dcalnet main.cpp sim_cmd.cpp reproduce_cmd.cpp)
-target_link_libraries(dcalnet PRIVATE dcalnet_cli_support dcalnet::sim dcalnet::loop CLI11::CLI11
+add_executable(dcalnet main.cpp sim_cmd.cpp reproduce_cmd.cpp study_cmd.cpp study_report.cpp)
+target_link_libraries(dcalnet PRIVATE dcalnet_cli_support dcalnet::sim dcalnet::loop dcalnet::study CLI11::CLI11
   spdlog::spdlog dcalnet::warnings)
 
 # `dcalnet launch` (services/launcher/) exists only in DDS builds.

@@ -14,6 +14,7 @@ using Registrar = void (*)(CLI::App&, dcalnet::cli::Registry&);
 constexpr Registrar kRegistrars[] = {
     dcalnet::cli::register_sim,
     dcalnet::cli::register_reproduce,
+    dcalnet::cli::register_study,
 #if DCALNET_HAVE_LAUNCH
     dcalnet::cli::register_launch,  // launch.cpp (needs the DDS build)
 #endif

@@ -18,6 +18,7 @@ using Registry = std::vector<Registration>;
 
 void register_sim(CLI::App& root, Registry& reg);
 void register_reproduce(CLI::App& root, Registry& reg);
+void register_study(CLI::App& root, Registry& reg);    ///< study_cmd.cpp
 void register_launch(CLI::App& root, Registry& reg);  ///< launch.cpp, DDS builds only
 
 }  // namespace dcalnet::cli

@@ -2,8 +2,8 @@
 #   test_study       (label `unit`: no DDS; also run under ASan+UBSan)
 #   test_study_dds   (label `system`): the in-process run is byte-identical to `dcalnet launch
 #                    --mode lockstep` on every vendor set-up and link preset.
-add_executable(test_study test_lockstep_sim.cpp)
-target_link_libraries(test_study PRIVATE dcalnet::loop dcalnet::sim dcalnet::scenario dcalnet::experiment
+add_executable(test_study test_lockstep_sim.cpp test_sweep.cpp)
+target_link_libraries(test_study PRIVATE dcalnet::study dcalnet::loop dcalnet::sim dcalnet::scenario dcalnet::experiment
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_study PRIVATE DCALNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DCALNET_TEST_RUNS_DIR="${CMAKE_BINARY_DIR}/test-runs")

@@ -48,17 +48,23 @@ TEST_P(Identity, InProcessLockstepEqualsTheDistributedRun) {
   loop::LockstepSimOptions o;
   o.out_dir = dir / "in-process";
   const auto ref = loop::run_lockstep(e, o);
-  ASSERT_TRUE(ref.complete) << ref.stop_reason;
+  // A run may diverge (the degraded preset's ~10-period delay exceeds ECAL's margin in case ii):
+  // the identity covers its end too, and the launcher must say "diverged" (exit 3).
+  ASSERT_TRUE(ref.complete || !ref.bounded) << ref.stop_reason;
 
   const fs::path run = dir / "run";
   Launch l(exp, run, {"--timeout", "240", "--stall-timeout", "30"});
   const auto st = l.wait(260s);
   ASSERT_TRUE(st) << "launch did not finish\n" << l.log_text();
-  ASSERT_TRUE(st->ok()) << st->text() << "\n" << l.log_text();
+  if (ref.bounded) {
+    ASSERT_TRUE(st->ok()) << st->text() << "\n" << l.log_text();
+  } else {
+    ASSERT_EQ(st->code, 3) << "in process the run diverged: " << ref.stop_reason << "\n" << st->text();
+  }
 
   const std::string a = read_file(dir / "in-process/timeseries.csv");
   const std::string b = read_file(run / "timeseries.csv");
-  ASSERT_GT(a.size(), 100000u);
+  ASSERT_GT(a.size(), ref.bounded ? 100000u : 1000u);
   if (a != b) {
     EXPECT_EQ(compare_csv(read_csv(dir / "in-process/timeseries.csv"), read_csv(run / "timeseries.csv")), "");
     FAIL() << "the distributed lockstep run differs from the in-process one";
