@@ -1,10 +1,14 @@
 #include "plant/plant.hpp"
 
+#include <math.h>  // sincos (glibc): the values of sin and cos, one call
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+
+#include "model/scara_model.hpp"
 
 namespace dcalnet::plant {
 namespace {
@@ -28,6 +32,7 @@ double PayloadSchedule::at(double t) const {
 Plant::Plant(std::shared_ptr<const model::ArmModel> arm, PlantConfig cfg)
     : arm_(std::move(arm)), cfg_(std::move(cfg)) {
   if (!arm_) bad("arm model is null");
+  scara_ = dynamic_cast<const model::ScaraModel*>(arm_.get());
   n_ = arm_->dof();
   if (!(cfg_.substep > 0.0) || !std::isfinite(cfg_.substep)) {
     bad("substep = " + std::to_string(cfg_.substep) + " (must be > 0)");
@@ -72,12 +77,52 @@ Measurement Plant::measure() const {
   return m;
 }
 
+const ParamVec& Plant::theta_at(double t) {
+  // RK4 asks for t, t + h/2 twice and t + h (= the next substep's t): a few slots keyed by the
+  // exact time hold every value computed, so each is computed once (and is the same double).
+  for (auto& c : theta_cache_)
+    if (c.valid && c.t == t) return c.theta;
+  Cached& c = theta_cache_[theta_next_++ % theta_cache_.size()];
+  c.t = t;
+  c.theta = arm_->theta(cfg_.payload.at(t));
+  c.dq = cfg_.disturbances.d_q.at(t);
+  c.valid = true;
+  return c.theta;
+}
+
+double Plant::dq_at(double t) {
+  theta_at(t);
+  for (const auto& c : theta_cache_)
+    if (c.valid && c.t == t) return c.dq;
+  return cfg_.disturbances.d_q.at(t);  // not reached: theta_at just cached t
+}
+
+void Plant::dynamics(const ParamVec& theta, const Vec& q, const Vec& qd) {
+  if (!scara_) {
+    arm_->mass_matrix(theta, q, M_);
+    arm_->bilinear_v(theta, q, qd, qd, v_);
+    return;
+  }
+  // ScaraModel::mass_matrix and ::bilinear_v, term for term (the same doubles), with one sincos
+  // instead of a cos and a sin and no argument checks (sizes are the plant's own).
+  double s2 = 0.0, c2 = 0.0;
+  ::sincos(q[1], &s2, &c2);
+  M_.resize(2, 2);
+  M_(0, 0) = theta[0] + 2.0 * theta[2] * c2;
+  M_(0, 1) = theta[1] + theta[2] * c2;
+  M_(1, 0) = M_(0, 1);
+  M_(1, 1) = theta[1];
+  const double a = theta[2] * s2;
+  v_.resize(2);
+  v_[0] = -a * (qd[0] * qd[1] + qd[1] * qd[0] + qd[1] * qd[1]);
+  v_[1] = a * qd[0] * qd[0];
+}
+
 void Plant::accel(double t, const Vec& q, const Vec& qd, const Vec& tau, Vec& qdd) {
-  const ParamVec theta = arm_->theta(cfg_.payload.at(t));
-  const double dq = cfg_.disturbances.d_q.at(t);
+  const ParamVec& theta = theta_at(t);
+  const double dq = dq_at(t);
   const model::FrictionParams& fr = arm_->friction();
-  arm_->mass_matrix(theta, q, M_);
-  arm_->bilinear_v(theta, q, qd, qd, v_);
+  dynamics(theta, q, qd);
 
   std::array<int, kMaxJoints> free{};
   int k = 0;
@@ -86,13 +131,36 @@ void Plant::accel(double t, const Vec& q, const Vec& qd, const Vec& tau, Vec& qd
   }
   qdd.setZero(n_);
   if (k == 0) return;
+  std::array<double, kMaxJoints> rhs{};
+  for (int a = 0; a < k; ++a) {
+    const int i = free[static_cast<std::size_t>(a)];
+    rhs[static_cast<std::size_t>(a)] = tau[i] + dq - v_[i] - fr.viscous[i] * qd[i] -
+                                       fr.coulomb[i] * dir_[static_cast<std::size_t>(i)];
+  }
+  if (scara_ && k <= 2) {
+    // Eigen's LLT (unblocked, lower) and its two triangular solves, written out for 1×1 and 2×2:
+    // the same operations in the same order (tests/core/test_plant.cpp checks it bit for bit).
+    const int i0 = free[0];
+    const double l00 = std::sqrt(M_(i0, i0));
+    if (k == 1) {
+      qdd[i0] = (rhs[0] / l00) / l00;
+      return;
+    }
+    const int i1 = free[1];
+    const double l10 = M_(i1, i0) / l00;
+    const double l11 = std::sqrt(M_(i1, i1) - l10 * l10);
+    const double y0 = rhs[0] / l00;
+    const double y1 = (rhs[1] - l10 * y0) / l11;
+    const double x1 = y1 / l11;
+    qdd[i1] = x1;
+    qdd[i0] = (y0 - l10 * x1) / l00;
+    return;
+  }
   Mff_.resize(k, k);
   rhs_.resize(k);
   for (int a = 0; a < k; ++a) {
-    const int i = free[static_cast<std::size_t>(a)];
-    rhs_[a] = tau[i] + dq - v_[i] - fr.viscous[i] * qd[i] -
-              fr.coulomb[i] * dir_[static_cast<std::size_t>(i)];
-    for (int b = 0; b < k; ++b) Mff_(a, b) = M_(i, free[static_cast<std::size_t>(b)]);
+    rhs_[a] = rhs[static_cast<std::size_t>(a)];
+    for (int b = 0; b < k; ++b) Mff_(a, b) = M_(free[static_cast<std::size_t>(a)], free[static_cast<std::size_t>(b)]);
   }
   const Eigen::LLT<JointMatrix> llt(Mff_);
   const Vec x = llt.solve(rhs_);
@@ -113,7 +181,7 @@ void Plant::classify(double t, const Vec& tau) {
   // released joint changes what the others must hold. At most n rounds.
   for (int round = 0; round < n_; ++round) {
     accel(t, q_, qd_, tau, qdd_);
-    const double dq = cfg_.disturbances.d_q.at(t);
+    const double dq = dq_at(t);
     int worst = -1;
     double worst_excess = 0.0, worst_net = 0.0;
     for (int s = 0; s < n_; ++s) {

@@ -9,6 +9,10 @@
 #include "core/signals.hpp"
 #include "model/arm_model.hpp"
 
+namespace dcalnet::model {
+class ScaraModel;
+}
+
 namespace dcalnet::plant {
 
 /// a·sin(2π f t + φ), the same on every joint.
@@ -96,6 +100,11 @@ class Plant {
   /// Joint accelerations for the current mode: stuck joints (mask) have q̈ = 0, free joints obey
   /// M_ff q̈_f = τ_f + d_q − v_f − c_l q̇_f − c_cm dir_f.
   void accel(double t, const Vec& q, const Vec& qd, const Vec& tau, Vec& qdd);
+  /// Θ(t) and d_q(t), each computed once per distinct stage time (cached by exact t).
+  const ParamVec& theta_at(double t);
+  double dq_at(double t);
+  /// M(q) and v(q, q̇, q̇) into M_, v_ (the SCARA's in one sincos; any other arm through its model).
+  void dynamics(const ParamVec& theta, const Vec& q, const Vec& qd);
   /// Decides which resting joints stay stuck at (t, q) under τ; sets stuck_ and dir_.
   void classify(double t, const Vec& tau);
   /// One RK4 step of length h from (t_, q_, qd_) in the current mode, into (q1_, qd1_).
@@ -103,7 +112,15 @@ class Plant {
   void substep(const Vec& tau, double h);
 
   std::shared_ptr<const model::ArmModel> arm_;
+  const model::ScaraModel* scara_ = nullptr;  ///< the arm, when it is the SCARA (the fast path)
   PlantConfig cfg_;
+  struct Cached {
+    double t = 0.0, dq = 0.0;
+    ParamVec theta;
+    bool valid = false;
+  };
+  std::array<Cached, 4> theta_cache_{};
+  std::size_t theta_next_ = 0;
   int n_ = 0;
   double t_ = 0.0;
   Vec q_, qd_;

@@ -324,8 +324,8 @@ void draw_study_figures(StudyOutput& o, study::Evaluator& ev) {
                                         "set boxwidth 0.6\nset yrange [0:*]\nset ylabel '{}'\nset grid y\n",
                                         cn, axis, o.results.empty() ? 0.0 : o.results.front().horizon_s,
                                         std::string(axis) == "delay" ? "largest total delay bounded [periods]" : "largest loss rate bounded") +
-                            "plot '" + dat.string() + "' using 1:($4 ? 0 : $3):xtic(2) with boxes lc rgb '#2166ac' title 'margin', '' "
-                            "using 1:($4 ? $3 : 0) with boxes fs pattern 4 lc rgb '#888888' title 'nothing failed in the grid'\nunset output\n";
+                            "plot '" + dat.string() + "' using 1:($4 > 0.5 ? 0 : $3):xtic(2) with boxes lc rgb '#2166ac' title 'margin', '' "
+                            "using 1:($4 > 0.5 ? $3 : 0) with boxes fs pattern 4 lc rgb '#888888' title 'nothing failed in the grid'\nunset output\n";
       if (run_gnuplot(data / fmt::format("margins_{}_{}.gp", cn, axis), s))
         o.figures.push_back({fmt::format("{}: {} margins per law", cn, axis), rel(png)});
     }
@@ -579,14 +579,16 @@ void write_study_report(const StudyOutput& o) {
     if (k.link.delay_steps != 0 && k.link.loss != 0.0) continue;
     std::vector<double> e, th, sat;
     long b = 0;
-    for (const auto* x : v) {
+    // A deterministic link makes every seed the same run: one value, not n copies of it.
+    const std::vector<const PointResult*> runs = k.link.random() ? v : std::vector<const PointResult*>{v.front()};
+    for (const auto* x : runs) {
       b += x->bounded;
       if (x->bounded) e.push_back(jmax(x->rms_e_last4s));
       th.push_back(x->theta_max_abs);
       sat.push_back(x->saturated_s);
     }
     r << fmt::format("| {} | {} | {} | {:g} | {} | {}/{} | {} | {} | {} |\n", sw.cases[k.c].name, law_uc(k.law),
-                     k.link.delay_steps, k.link.loss, v.size(), b, v.size(), e.empty() ? "—" : pm(stat(e)), pm(stat(th)),
+                     k.link.delay_steps, k.link.loss, runs.size(), b, runs.size(), e.empty() ? "—" : pm(stat(e)), pm(stat(th)),
                      pm(stat(sat)));
   }
 

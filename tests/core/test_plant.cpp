@@ -252,3 +252,58 @@ TEST(Plant, AdvanceAllocatesNothing) {
 
 }  // namespace
 }  // namespace dcalnet
+
+namespace dcalnet {
+namespace {
+
+/// The SCARA seen only through the ArmModel interface: the plant takes its generic path (the
+/// model's own M and v, Eigen's LLT) instead of the SCARA fast path.
+class OpaqueArm : public model::ArmModel {
+ public:
+  explicit OpaqueArm(model::ScaraParams p) : m_(p) {}
+  std::string name() const override { return "opaque"; }
+  int dof() const override { return m_.dof(); }
+  int param_count() const override { return m_.param_count(); }
+  void regressor(const Vec& a, const Vec& b, const Vec& c, const Vec& d, Regressor& W) const override {
+    m_.regressor(a, b, c, d, W);
+  }
+  void mass_matrix(const ParamVec& t, const Vec& q, JointMatrix& M) const override { m_.mass_matrix(t, q, M); }
+  void christoffel(const ParamVec& t, const Vec& q, int i, JointMatrix& N) const override { m_.christoffel(t, q, i, N); }
+  void bilinear_v(const ParamVec& t, const Vec& q, const Vec& a, const Vec& b, Vec& v) const override {
+    m_.bilinear_v(t, q, a, b, v);
+  }
+  ParamVec theta(double m) const override { return m_.theta(m); }
+  const model::FrictionParams& friction() const override { return m_.friction(); }
+
+ private:
+  model::ScaraModel m_;
+};
+
+// Speed must not change a result: the SCARA fast path (one sincos, the 2×2 LLT written out,
+// Θ(t) and d_q(t) once per stage time) gives the generic path's states bit for bit, through
+// sticking, breakaway, velocity reversals and the payload ramp.
+TEST(Plant, ScaraFastPathIsBitIdenticalToTheGenericPath) {
+  const model::ScaraParams p;  // the paper's arm: stiction on both joints
+  plant::PlantConfig cfg;
+  cfg.payload = {0.5, 2.5, 10.0};
+  cfg.disturbances.d_q = {0.3, 2.0, 0.3};  // below both stiction levels: joints can stick
+  plant::Plant fast(std::make_shared<model::ScaraModel>(p), cfg);
+  plant::Plant slow(std::make_shared<OpaqueArm>(p), cfg);
+  Vec tau(2);
+  int stuck_steps = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const double t = 1e-3 * k;
+    // Long stretches below stiction (stuck), pulses above it, reversals.
+    const double gate = std::sin(1.3 * t) > 0 ? 1.0 : 0.02;
+    tau << 40.0 * std::sin(3.0 * t) * gate, 6.0 * std::cos(5.0 * t) * gate;
+    fast.advance(tau, 1e-3);
+    slow.advance(tau, 1e-3);
+    ASSERT_EQ(fast.time(), slow.time()) << k;
+    ASSERT_TRUE(fast.q() == slow.q() && fast.qd() == slow.qd()) << "step " << k;
+    stuck_steps += fast.stuck(0) || fast.stuck(1);
+  }
+  EXPECT_GT(stuck_steps, 100) << "the run must exercise stiction";
+}
+
+}  // namespace
+}  // namespace dcalnet
