@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # deploy/run-study.sh — sets up, builds and runs the paper's study (Sadegh & Horowitz 1990, section 4):
 # the three cases with ECAL and DCAL as a distributed system (planner, controller, plant, monitor as
-# separate processes on loopback, Cyclone DDS), next to the in-process reference (`dcalnet reproduce`).
+# separate processes on loopback, Cyclone DDS), next to the in-process reference (`dcalnet reproduce`),
+# then the robustness study (`dcalnet study deploy/studies/default.yaml`): how loop delay and packet
+# loss change the paper's claims.
 #   ./deploy/run-study.sh [OUT]        (default OUT = runs/study-<timestamp>)
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -31,4 +33,8 @@ if "$bin/dcalnet" launch --help >/dev/null 2>&1; then
     fi
   done
 fi
-echo "study written to $out (report: $out/in-process/report.md)"
+# The robustness study: every case and law over delay x loss in process (each point byte-identical to
+# a distributed lockstep run; its validate: points are re-run over DDS), margins, figures, report.md.
+echo "== robustness study: dcalnet study deploy/studies/default.yaml --out $out/robustness"
+"$bin/dcalnet" study deploy/studies/default.yaml --out "$out/robustness" -j "${DCALNET_JOBS:-$(nproc)}"
+echo "study written to $out (reports: $out/in-process/report.md, $out/robustness/report.md)"

@@ -7,7 +7,13 @@
 #include <memory>
 #include <vector>
 
+#include <filesystem>
+
 #include "control/control_law.hpp"
+#include "experiment/experiment.hpp"
+#include "loop/lockstep_sim.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/runner.hpp"
 #include "model/scara_model.hpp"
 #include "plant/plant.hpp"
 #include "trajectory/trajectory.hpp"
@@ -99,6 +105,34 @@ void BM_PlantAdvance1ms(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_PlantAdvance1ms);
+
+/// A whole 20 s case ii run in process, recorder in memory: the canonical loop (sim::run, what
+/// `dcalnet sim` runs) and the experiment's lockstep semantics (loop::run_lockstep, what every
+/// study point runs). Real-time factor = 20 s / CPU time per run.
+void BM_Case2InProcess(benchmark::State& state, bool lockstep, control::LawKind law) {
+  const auto s = scenario::load_scenario(std::filesystem::path(DCALNET_SCENARIOS_DIR) / "case2.yaml");
+  experiment::Experiment e;
+  if (lockstep) {
+    e = experiment::parse_experiment("scenario: " + (std::filesystem::path(DCALNET_SCENARIOS_DIR) / "case2.yaml").string() +
+                                         "\nlaw: " + std::string(control::to_string(law)) + "\n",
+                                     std::filesystem::path(DCALNET_SCENARIOS_DIR) / "bench.yaml");
+  }
+  for (auto _ : state) {
+    if (lockstep) {
+      auto r = loop::run_lockstep(e);
+      benchmark::DoNotOptimize(r.steps_done);
+    } else {
+      auto r = sim::run(s, law);
+      benchmark::DoNotOptimize(r.steps_done);
+    }
+  }
+  state.counters["realtime_factor"] =
+      benchmark::Counter(s.duration, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK_CAPTURE(BM_Case2InProcess, sim_dcal, false, control::LawKind::DCAL)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(BM_Case2InProcess, sim_ecal, false, control::LawKind::ECAL)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(BM_Case2InProcess, lockstep_dcal, true, control::LawKind::DCAL)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(BM_Case2InProcess, lockstep_ecal, true, control::LawKind::ECAL)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 }  // namespace
 

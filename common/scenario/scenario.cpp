@@ -384,7 +384,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file_la
   if (auto n = root["description"]) s.description = rd.text(n, "description");
 
   if (auto arm = root["arm"]) {
-    rd.check_map(arm, "arm", {"l1", "l2", "m1", "m2", "I1", "I2", "c_cm1", "c_cm2", "c_l1", "c_l2"});
+    rd.check_map(arm, "arm", {"l1", "l2", "m1", "m2", "I1", "I2", "c_cm1", "c_cm2", "c_l1", "c_l2", "torque_limit"});
     pos(arm, "arm", "l1", s.arm.l1);
     pos(arm, "arm", "l2", s.arm.l2);
     pos(arm, "arm", "m1", s.arm.m1);
@@ -395,6 +395,13 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file_la
     nonneg(arm, "arm", "c_cm2", s.arm.c_cm2);
     nonneg(arm, "arm", "c_l1", s.arm.c_l1);
     nonneg(arm, "arm", "c_l2", s.arm.c_l2);
+    // The drives' saturation [N·m]: [] (none) or one limit per joint, each > 0.
+    if (auto n = arm["torque_limit"]) {
+      s.torque_limit = n.IsSequence() && n.size() == 0 ? Vec(0) : rd.vector<Vec>(n, "arm.torque_limit", kScaraJoints);
+      for (int i = 0; i < s.torque_limit.size(); ++i)
+        if (!(s.torque_limit(i) > 0.0))
+          rd.fail("arm.torque_limit[" + std::to_string(i) + "]", n[static_cast<std::size_t>(i)], "must be > 0 N m");
+    }
   }
 
   if (auto p = root["payload"]) {
@@ -551,6 +558,8 @@ std::string to_yaml(const Scenario& s) {
   kv(e, "c_cm2", s.arm.c_cm2);
   kv(e, "c_l1", s.arm.c_l1);
   kv(e, "c_l2", s.arm.c_l2);
+  e << YAML::Key << "torque_limit" << YAML::Value;
+  emit_vec(e, s.torque_limit);
   e << YAML::EndMap;
 
   e << YAML::Key << "payload" << YAML::Value << YAML::BeginMap;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "analysis/lyapunov.hpp"
+#include "analysis/stability.hpp"
 #include "sim/recorder.hpp"
 
 namespace dcalnet::cli {
@@ -137,10 +138,14 @@ void case_i(const Study& st, std::vector<Claim>& out) {
     out.push_back(
         {"Case i", "the estimates converge to the true values", verdict(te < 0.01 && td < 0.01),
          fmt::format("|Θ̃|/|Θ| when the load stops changing (8 s): ECAL {:.1f} %, DCAL {:.1f} %; at 20 s "
-                     "(the paper's horizon): {:.1f} % / {:.1f} % — still falling, not yet converged; "
+                     "(the paper's horizon): {:.1f} % / {:.1f} % — {}; "
                      "after {:.0f} s: {:.2f} % / {:.2f} % (final Θ̂ ECAL {}, DCAL {}, true {}). "
                      "Criterion: < 1 % at the end of the long run.",
-                     100 * te8, 100 * td8, 100 * te20, 100 * td20, T, 100 * te, 100 * td,
+                     100 * te8, 100 * td8, 100 * te20, 100 * td20,
+                     te20 < 0.01 && td20 < 0.01 ? "already converged"
+                     : (te < te20 && td < td20) ? "not yet converged, still falling after 20 s"
+                                                : "not converged, and no longer falling after 20 s",
+                     T, 100 * te, 100 * td,
                      vec3(el.metrics.theta_final),
                      vec3(dl.metrics.theta_final), vec3(dl.metrics.theta_true_final))});
   } else {
@@ -233,12 +238,26 @@ void case_iii(const Study& st, std::vector<Claim>& out) {
                          "RMS τ over the last 4 s ECAL {} vs DCAL {} N·m (max |τ| ECAL {} N·m), carried "
                          "by the drifting Θ̂ times the disturbed regressor, and the arm vibrates at the "
                          "disturbance frequencies (RMS e_v ≈ q̇ in the hold, last 4 s: ECAL {} vs DCAL "
-                         "{} rad/s). The plant has no torque limit; a real direct-drive motor would "
-                         "saturate long before.",
+                         "{} rad/s). {}",
                          T, vec3(e.metrics.max_abs_e_last), vec3(d.metrics.max_abs_e_last),
                          vec3(e.metrics.rms_tau_last), vec3(d.metrics.rms_tau_last),
                          vec3(e.metrics.max_abs_tau), vec3(e.metrics.rms_ev_last),
-                         vec3(d.metrics.rms_ev_last))});
+                         vec3(d.metrics.rms_ev_last),
+                         E->scenario.torque_limit.size() == 0
+                             ? std::string("This scenario sets no arm.torque_limit (see case3-dd.yaml for drives that saturate).")
+                             : fmt::format("The drives saturated for {} s of the run (arm.torque_limit {}).",
+                                           g3(e.summary.value("saturated_s", 0.0)), vec3(E->scenario.torque_limit)))});
+  // Judged on the long run as well: ECAL's drift may take minutes to destabilise the loop.
+  if (const auto* EL = st.find("case3-long/ecal")) {
+    const auto& el = EL->result;
+    out.push_back({"Case iii", "ECAL becomes unstable, judged over the extended run",
+                   verdict(!el.bounded),
+                   !el.bounded ? fmt::format("over {:.0f} s the run left the bound at t = {} s ({}).", EL->scenario.duration,
+                                             g3(el.stopped_at), el.stop_reason)
+                               : fmt::format("over {:.0f} s the state stays bounded (max |e| over the last 4 s {} rad, "
+                                             "|Θ̂| reaches {}).", EL->scenario.duration, vec3(el.metrics.max_abs_e_last),
+                                             g3(el.metrics.theta_max_abs))});
+  }
   const double d_change = d.summary["drift_last_window"].value("change", 0.0);
   const double d_after = (at(d, T).theta_hat - at(d, 1.5).theta_hat).norm();
   out.push_back(
@@ -316,21 +335,45 @@ void theorem_3(const Study& st, std::vector<Claim>& out) {
   const auto arm = sim::make_arm(sc);
   const auto b0 = analysis::inertia_bounds(*arm, {arm->theta(0.0)});
   const auto b1 = analysis::inertia_bounds(*arm, {arm->theta(sc.payload.mass)});
+  const auto both = analysis::inertia_bounds(*arm, {arm->theta(0.0), arm->theta(sc.payload.mass)});
   const double lp = sc.gains.lambda_p, sv = sc.gains.sigma_v;
   out.push_back(
       {"Theorem 3",
-       "(derivation, no simulation) Q11 carries λ_p λ_M as in (59), not λ_p² λ_M as in (61)", "holds",
-       fmt::format("(59) is right. (54) bounds −e_vᵀΔW by e_vᵀ(λ_p M + b1 I)e_v + …, with λ_p to the "
-                   "first power (it comes from λ_p M(λ_p e − e_v) in t1 of (B.9)–(B.10)); added to "
-                   "−σ_v|e_v|² of (58) it leaves −[σ_v − λ_p λ_M − b1]|e_v|². (61)'s λ_p² is a "
-                   "misprint (and 5× more demanding at λ_p = 5). Necessary part of Q ≥ 0, "
-                   "σ_v > λ_p λ_M: unloaded λ_M = {} gives λ_p λ_M = {} < σ_v = {}; with the {} kg "
-                   "load λ_M = {} gives {} > σ_v, so the paper's gains do not meet Theorem 3's "
-                   "sufficient condition on the loaded arm whatever b1–b3 are — yet DCCL/DCAL stay "
-                   "stable in every case here (the condition is sufficient, not necessary). b1–b3 "
-                   "are not computed.",
-                   g3(b0.lambda_M), g3(lp * b0.lambda_M), g3(sv), g3(sc.payload.mass),
-                   g3(b1.lambda_M), g3(lp * b1.lambda_M))});
+       "(derivation, not a simulation) Q11 carries λ_p λ_M as in (59), not λ_p² λ_M as in (61)", "derived",
+       fmt::format("(54) bounds −e_vᵀΔW by e_vᵀ(λ_p M + b1 I)e_v + …, with λ_p to the first power (from "
+                   "λ_p M(λ_p e − e_v) in t1 of (B.9)–(B.10)); added to −σ_v|e_v|² of (58) it leaves "
+                   "−[σ_v − λ_p λ_M − b1]|e_v|², so (61)'s λ_p² is a misprint ({:.0f}× more demanding at λ_p = {}).",
+                   lp, g3(lp))});
+  // The sufficient condition with numbers: appendix B's b1–b3 along this trajectory.
+  const auto traj = trajectory::make_trajectory(sc.trajectory, arm->dof());
+  const auto tb = analysis::theorem3_bounds(*arm, {arm->theta(0.0), arm->theta(sc.payload.mass)}, *traj,
+                                            std::min(sc.duration, 8.0), sc.gains, both.lambda_m, both.lambda_M);
+  out.push_back(
+      {"Theorem 3", "the gains satisfy Theorem 3's (delay-free, sufficient) condition along case ii's trajectory",
+       verdict(tb.holds),
+       fmt::format("b1 = {}, b2 = {}, b3 = {} (B.19 with B.11, B.14; sup over x_p2, max over the trajectory, Θ "
+                   "unloaded and loaded); −Q = [[{}, {}], [{}, {}]] ({}positive definite); σ_v = {} against the {} "
+                   "it needs with σ_p = {}; σ_n = {} against (1 + λ_p) b3 = {}. Unloaded λ_M = {} (λ_p λ_M = {}), "
+                   "loaded λ_M = {} (λ_p λ_M = {}).",
+                   g3(tb.b1), g3(tb.b2), g3(tb.b3), g3(tb.q11), g3(tb.q12), g3(tb.q12), g3(tb.q22),
+                   tb.q11 > 0 && tb.q11 * tb.q22 > tb.q12 * tb.q12 ? "" : "not ", g3(sv), g3(tb.sigma_v_needed),
+                   g3(sc.gains.sigma_p), g3(sc.gains.sigma_n), g3(tb.sigma_n_needed), g3(b0.lambda_M),
+                   g3(lp * b0.lambda_M), g3(b1.lambda_M), g3(lp * b1.lambda_M))});
+  // What the runs show next to it: the condition is sufficient, not necessary.
+  std::string list;
+  bool all = true;
+  int n = 0;
+  for (const auto& e : st.entries) {
+    if (!control::uses_table(e.law)) continue;
+    ++n;
+    all = all && e.result.bounded;
+    if (!e.result.bounded) list += (list.empty() ? "" : ", ") + e.key;
+  }
+  if (n > 0)
+    out.push_back({"Theorem 3", "DCCL and DCAL stay stable in every run of this study", verdict(all),
+                   all ? fmt::format("all {} DCCL/DCAL runs stayed bounded{}.", n,
+                                     tb.holds ? "" : ", although the sufficient condition above does not hold")
+                       : fmt::format("unbounded: {} (of {} DCCL/DCAL runs).", list, n)});
 }
 
 void appendix_a(const Study& st, std::vector<Claim>& out) {
@@ -389,10 +432,51 @@ const StudyEntry* Study::find(const std::string& key) const {
   return nullptr;
 }
 
+void axis_two(const Study& st, std::vector<Claim>& out) {
+  // Section 4: the tracking error of axis 2 is the larger one (in cases i and ii).
+  std::string ev;
+  bool all = true;
+  int n = 0;
+  for (const char* key : {"case1/ecal", "case1/dcal", "case2/ecal", "case2/dcal"}) {
+    const auto* e = st.find(key);
+    if (!e) continue;
+    ++n;
+    const auto& m = e->result.metrics;
+    all = all && m.rms_e(1) > m.rms_e(0);
+    ev += fmt::format("{}{}: RMS e {} rad", ev.empty() ? "" : "; ", key, vec3(m.rms_e));
+  }
+  if (n) out.push_back({"Section 4", "axis 2 has the larger tracking error", verdict(all), ev + "."});
+}
+
+void velocity_errors(const Study& st, std::vector<Claim>& out) {
+  // Cases i and ii: the velocity errors converge (the last 4 s well below the whole run's RMS).
+  for (const char* c : {"case1", "case2"}) {
+    std::string ev;
+    bool ok = true;
+    int n = 0;
+    for (const char* law : {"ecal", "dcal"}) {
+      const auto* e = st.find(std::string(c) + "/" + law);
+      if (!e) continue;
+      ++n;
+      const auto& m = e->result.metrics;
+      // "Converge": the last 4 s at most half the whole run's RMS on both joints.
+      const bool falls = m.rms_ev_last(0) < 0.5 * m.rms_ev(0) && m.rms_ev_last(1) < 0.5 * m.rms_ev(1);
+      ok = ok && falls && e->result.bounded;
+      ev += fmt::format("{}{}: RMS e_v whole run {} vs last 4 s {} rad/s", ev.empty() ? "" : "; ", law, vec3(m.rms_ev),
+                        vec3(m.rms_ev_last));
+    }
+    if (n)
+      out.push_back({std::string(c) == "case1" ? "Case i" : "Case ii", "the velocity errors converge", verdict(ok),
+                     ev + ". Criterion: the last 4 s below half the whole run's RMS on both joints."});
+  }
+}
+
 std::vector<Claim> evaluate_claims(const Study& s) {
   std::vector<Claim> out;
   case_i(s, out);
   case_ii(s, out);
+  axis_two(s, out);
+  velocity_errors(s, out);
   case_iii(s, out);
   theorem_1(s, out);
   theorem_3(s, out);

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -24,7 +25,7 @@ struct SimArgs {
   std::string experiment_file;
   std::string law;
   std::string out;
-  std::optional<double> duration;
+  std::string duration;  ///< text: parsed here so that "nan", "0", "-1" are bad input (exit 2)
   bool no_figures = false;
   bool force = false;
 };
@@ -53,8 +54,14 @@ void check_out(const std::filesystem::path& out, bool force) {
 }
 
 int run_sim(const SimArgs& a) {
-  if (a.duration && !(std::isfinite(*a.duration) && *a.duration > 0.0))
-    throw BadInput("--duration = " + std::to_string(*a.duration) + ": must be a finite number of seconds > 0");
+  std::optional<double> duration;
+  if (!a.duration.empty()) {
+    char* end = nullptr;
+    const double d = std::strtod(a.duration.c_str(), &end);
+    if (end == a.duration.c_str() || *end != '\0' || !std::isfinite(d) || !(d > 0.0))
+      throw BadInput("--duration = '" + a.duration + "': must be a finite number of seconds > 0");
+    duration = d;
+  }
   if (a.scenario_file.empty() == a.experiment_file.empty())
     throw BadInput("give exactly one of --scenario FILE or --experiment FILE");
 
@@ -63,7 +70,7 @@ int run_sim(const SimArgs& a) {
   if (!a.experiment_file.empty()) {
     e = experiment::load_experiment(a.experiment_file);
     if (!a.law.empty()) e->law = parse_law(a.law);
-    if (a.duration) e->scenario.duration = *a.duration;
+    if (duration) e->scenario.duration = *duration;
     if (e->mode != experiment::Mode::Lockstep)
       spdlog::info("{}: mode {} in the file; sim runs its lockstep semantics", a.experiment_file,
                    experiment::to_string(e->mode));
@@ -72,7 +79,7 @@ int run_sim(const SimArgs& a) {
     s = e->scenario;
   } else {
     s = scenario::load_scenario(a.scenario_file);
-    if (a.duration) s.duration = *a.duration;
+    if (duration) s.duration = *duration;
   }
   scenario::validate(s);
   const control::LawKind law = e ? e->law : parse_law(a.law.empty() ? "dcal" : a.law);

@@ -11,6 +11,15 @@ target_link_libraries(test_run PRIVATE dcalnet::scenario dcalnet::analysis dcaln
 target_include_directories(test_run PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
 target_compile_definitions(test_run PRIVATE
   DCALNET_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios")
+# The reproduction report's claims engine (services/dcalnet/report.cpp).
+if(TARGET dcalnet_cli_support)
+  add_executable(test_report_claims test_report_claims.cpp)
+  target_link_libraries(test_report_claims PRIVATE dcalnet_cli_support dcalnet::sim GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_report_claims PRIVATE DCALNET_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios")
+  dcalnet_set_warnings(test_report_claims)
+  include(GoogleTest)
+  gtest_discover_tests(test_report_claims PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
 # malloc_counter.cpp (tests/core) counts malloc from statically linked code: Eigen temporaries.
 target_link_options(test_run PRIVATE -Wl,--wrap=malloc)
 dcalnet_set_warnings(test_run)
