@@ -13,6 +13,7 @@ namespace {
 
 const std::filesystem::path kDir = DCALNET_SCENARIOS_DIR;
 
+/// (find() returns a pointer into the vector: keep the vector alive.)
 /// Short runs of cases i–iii with ECAL and DCAL (and DCCL of case ii), in memory.
 const Study& base() {
   static const Study st = [] {
@@ -49,7 +50,8 @@ StudyEntry& entry(Study& s, const std::string& key) {
 
 TEST(Claims, AxisTwoLargerErrorCanFail) {
   Study s = base();
-  const auto* ok = find(evaluate_claims(s), "axis 2 has the larger tracking error");
+  const auto cs0 = evaluate_claims(s);
+  const auto* ok = find(cs0, "axis 2 has the larger tracking error");
   ASSERT_TRUE(ok);
   auto& m = entry(s, "case2/dcal").result.metrics;
   std::swap(m.rms_e(0), m.rms_e(1));
@@ -73,18 +75,21 @@ TEST(Claims, DcalNoDriftCanFail) {
   Study s = base();
   auto& d = entry(s, "case2/dcal").result;
   d.summary["dwell_drift"]["max"] = 10.0 * d.metrics.theta_true_final.norm();
-  const auto* c = find(evaluate_claims(s), "DCAL's do not");
+  const auto cs = evaluate_claims(s);
+  const auto* c = find(cs, "DCAL's do not");
   ASSERT_TRUE(c);
   EXPECT_EQ(c->verdict, "does not hold") << c->evidence;
 }
 
 TEST(Claims, DesiredCompensationStableCanFail) {
   Study s = base();
-  const auto* before = find(evaluate_claims(s), "DCCL and DCAL stay stable");
+  const auto cs0 = evaluate_claims(s);
+  const auto* before = find(cs0, "DCCL and DCAL stay stable");
   ASSERT_TRUE(before);
   EXPECT_EQ(before->verdict, "holds") << before->evidence;
   entry(s, "case3/dccl").result.bounded = false;
-  const auto* c = find(evaluate_claims(s), "DCCL and DCAL stay stable");
+  const auto cs = evaluate_claims(s);
+  const auto* c = find(cs, "DCCL and DCAL stay stable");
   EXPECT_EQ(c->verdict, "does not hold");
   EXPECT_NE(c->evidence.find("case3/dccl"), std::string::npos) << c->evidence;
 }
