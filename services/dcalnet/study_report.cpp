@@ -258,6 +258,11 @@ void draw_study_figures(StudyOutput& o, study::Evaluator& ev) {
   auto rel = [&](const fs::path& p) { return fs::relative(p, o.out); };
   const std::string term = "set terminal pngcairo size 1000,700 enhanced font 'Sans,11'\n";
 
+  auto horizon = [&](std::size_t c) {
+    for (std::size_t i = 0; i < o.points.size(); ++i)
+      if (o.points[i].case_index == c) return o.results[i].horizon_s;
+    return 0.0;
+  };
   for (std::size_t c = 0; c < sw.cases.size(); ++c) {
     const std::string cn = sw.cases[c].name;
     // 1. Stability maps: fraction of seeds bounded over delay × loss, tracking-error contours.
@@ -297,7 +302,7 @@ void draw_study_figures(StudyOutput& o, study::Evaluator& ev) {
                        "set xlabel 'total loop delay [control periods]'\nset ylabel 'loss rate per link'\n"
                        "set xtics ({})\nset ytics ({})\nset cbrange [0:1]\nset palette defined (0 '#b2182b', 0.5 '#fddbc7', 1 '#2166ac')\n"
                        "set xrange [-0.5:{}]\nset yrange [-0.5:{}]\n",
-                       cn, law_uc(law), sw.cases[c].duration > 0 ? sw.cases[c].duration : o.results.empty() ? 0.0 : o.results.front().horizon_s,
+                       cn, law_uc(law), horizon(c),
                        xt, yt, delays.size() - 0.5, losses.size() - 0.5);
       s += "plot '" + dat.string() + "' using 1:2:3 with image notitle";
       if (contours) s += ", '" + cont.string() + "' using 1:2 with lines lw 2 lc rgb '#000000' title 'log10 RMS e contours'";
@@ -322,7 +327,7 @@ void draw_study_figures(StudyOutput& o, study::Evaluator& ev) {
       const std::string s = term + "set output '" + png.string() + "'\n" +
                             fmt::format("set title '{}: {} margin per law (criterion bounded, {} s)'\nset style fill solid 0.7\n"
                                         "set boxwidth 0.6\nset yrange [0:*]\nset ylabel '{}'\nset grid y\n",
-                                        cn, axis, o.results.empty() ? 0.0 : o.results.front().horizon_s,
+                                        cn, axis, horizon(c),
                                         std::string(axis) == "delay" ? "largest total delay bounded [periods]" : "largest loss rate bounded") +
                             "plot '" + dat.string() + "' using 1:($4 > 0.5 ? 0 : $3):xtic(2) with boxes lc rgb '#2166ac' title 'margin', '' "
                             "using 1:($4 > 0.5 ? $3 : 0) with boxes fs pattern 4 lc rgb '#888888' title 'nothing failed in the grid'\nunset output\n";
