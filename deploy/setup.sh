@@ -13,6 +13,7 @@ packages=(
   nftables iproute2 procps
   libboost-dev libzstd-dev liblz4-dev zlib1g-dev chromium
   openssl tcpdump openssh-client
+  libssl-dev
 )
 # Node for the real-client tests and the dashboard's npm files: the machine image's node if it has
 # one (it brings npm), else Debian's.

@@ -3,10 +3,15 @@
 // fixed-step RK4 substeps, stick-slip friction (6) as a real stick/slip switch, a time-varying tip
 // payload (the truth Θ(t)), and the sinusoidal measurement and input disturbances of SCENARIOS.md.
 #include <array>
+#include <cstdint>
 #include <memory>
 
 #include "core/signals.hpp"
 #include "model/arm_model.hpp"
+
+namespace dcalnet::model {
+class ScaraModel;
+}
 
 namespace dcalnet::plant {
 
@@ -45,7 +50,8 @@ struct PlantConfig {
 ///   M(q, Θ(t)) q̈ + v(q, q̇, q̇) + c(q̇) = τ + d_q(t),   Θ(t) = arm.theta(payload.at(t)),
 ///   c_i = c_cm,i sign(q̇_i) + c_l,i q̇_i while joint i moves; stiction (6) while it rests.
 ///
-/// advance(τ, dt) holds τ (zero-order hold) over dt = N substeps of cfg.substep (N = round(dt /
+/// advance(τ, dt) first saturates τ per joint at ±torque_limit (the drives' limit; counted in
+/// saturated_steps()), then holds it (zero-order hold) over dt = N substeps of cfg.substep (N = round(dt /
 /// substep)). Each substep is one classic RK4 step with d_q and Θ evaluated at every stage time and
 /// the stick/slip mode frozen over the step:
 ///  1. Stick test at the start of the step. Joints with q̇_i exactly 0 and c_cm,i > 0 are candidates
@@ -76,13 +82,29 @@ class Plant {
   /// What a sensor reads now: q + d_p(t), q̇ + d_v(t).
   Measurement measure() const;
 
-  /// Applies τ (zero-order hold) plus d_q(t) for dt, in RK4 substeps. Allocates nothing.
+  /// Applies τ saturated at ±torque_limit (zero-order hold) plus d_q(t) for dt, in RK4 substeps.
+  /// Allocates nothing.
   void advance(const Vec& tau, double dt);
+
+  /// τ as the drives deliver it: each τ_i clamped to ±torque_limit_i (unchanged without a limit).
+  /// Returns whether any joint saturated.
+  bool saturate(const Vec& tau, Vec& out) const;
+  /// The torque the last advance() applied (after saturation); zeros before the first.
+  const Vec& applied_torque() const { return applied_; }
+  /// Whether the last advance() saturated a joint.
+  bool saturated() const { return saturated_; }
+  /// advance() calls in which at least one joint saturated (× dt = time saturated).
+  std::uint64_t saturated_steps() const { return saturated_steps_; }
 
  private:
   /// Joint accelerations for the current mode: stuck joints (mask) have q̈ = 0, free joints obey
   /// M_ff q̈_f = τ_f + d_q − v_f − c_l q̇_f − c_cm dir_f.
   void accel(double t, const Vec& q, const Vec& qd, const Vec& tau, Vec& qdd);
+  /// Θ(t) and d_q(t), each computed once per distinct stage time (cached by exact t).
+  const ParamVec& theta_at(double t);
+  double dq_at(double t);
+  /// M(q) and v(q, q̇, q̇) into M_, v_ (the SCARA's in one sincos; any other arm through its model).
+  void dynamics(const ParamVec& theta, const Vec& q, const Vec& qd);
   /// Decides which resting joints stay stuck at (t, q) under τ; sets stuck_ and dir_.
   void classify(double t, const Vec& tau);
   /// One RK4 step of length h from (t_, q_, qd_) in the current mode, into (q1_, qd1_).
@@ -90,10 +112,21 @@ class Plant {
   void substep(const Vec& tau, double h);
 
   std::shared_ptr<const model::ArmModel> arm_;
+  const model::ScaraModel* scara_ = nullptr;  ///< the arm, when it is the SCARA (the fast path)
   PlantConfig cfg_;
+  struct Cached {
+    double t = 0.0, dq = 0.0;
+    ParamVec theta;
+    bool valid = false;
+  };
+  std::array<Cached, 4> theta_cache_{};
+  std::size_t theta_next_ = 0;
   int n_ = 0;
   double t_ = 0.0;
   Vec q_, qd_;
+  Vec applied_;
+  bool saturated_ = false;
+  std::uint64_t saturated_steps_ = 0;
   std::array<bool, kMaxJoints> stuck_{};  ///< held by stiction during the current substep
   std::array<double, kMaxJoints> dir_{};  ///< Coulomb direction of a free joint, frozen per substep
   // Scratch (bounded Eigen types: no heap on the 1 kHz path).

@@ -32,6 +32,7 @@ constexpr Registrar kRegistrars[] = {
     dcalnet::cli::register_sim,
     dcalnet::cli::register_reproduce,
     dcalnet::cli::register_check,
+    dcalnet::cli::register_study,
     dcalnet::cli::register_hosts,
 #if DCALNET_HAVE_LAUNCH
     dcalnet::cli::register_launch,  // launch.cpp (needs the DDS build)
