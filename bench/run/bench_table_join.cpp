@@ -3,8 +3,9 @@
 // A planner-side writer streams a case-ii table of --rows rows (default 60 000: 60 s at 1 kHz) in
 // the services' way (profile table_window: keep-last 32 chunks of 1000 rows) up to the middle of
 // the run; a controller-side reader created afterwards fills a TableWindow, and the time from its
-// match to "the window holds the look-ahead" (what the controller's Ready waits for) is printed —
-// and, for comparison, the same with the whole table kept (profile table, keep-all). Loopback
+// match to "the window holds the rows from the current step" (what the controller's Ready waits
+// for: TableStreamPlan::ready_rows) and to "the whole history arrived" are printed — and, for
+// comparison, the same with the whole table kept (profile table, keep-all). Loopback
 // only (the repository's transport). Reported, never asserted.
 //
 //   bench_table_join [--rows 60000] [--domain 150] [--qos deploy/qos/dcalnet.yaml]
@@ -46,35 +47,38 @@ void run_pair(dds::Backend wb, dds::Backend rb, int domain, const scenario::Scen
     if (!w->write(c)) std::fprintf(stderr, "bench_table_join: write of chunk %llu failed\n", static_cast<unsigned long long>(i));
   }
   // The window a controller at `at_chunk` needs before it is Ready.
-  const std::uint64_t need = std::min(plan.look_ahead_rows(), src.total_rows() - at_chunk * 1000);
+  const std::uint64_t need = std::min(plan.ready_rows(s.control_period), src.total_rows() - at_chunk * 1000);
   const auto t0 = Clock::now();
   auto pr = dds::Participant::create(rb, domain);
   auto r = pr->create_reader<dds::TableChunkMsg>("dcalnet/dcal_table", qos);
   std::mutex m;
   loop::TableWindow win(src.table_id(), plan.window_rows());
-  double ready_ms = -1.0;
+  double ready_ms = -1.0, all_ms = -1.0;
   r->on_data([&](const dds::TableChunkMsg& chunk) {
     std::lock_guard lk(m);
     win.add(chunk);
-    if (ready_ms < 0.0 && win.end() - win.begin() >= need && win.has(at_chunk * 1000)) ready_ms = ms_since(t0);
+    // Ready: the rows from the current step on (what the controller's Ready waits for), and, for
+    // the record, when the whole history has arrived.
+    if (ready_ms < 0.0 && win.has(at_chunk * 1000) && win.end() - at_chunk * 1000 >= need) ready_ms = ms_since(t0);
+    if (all_ms < 0.0 && win.end() - win.begin() >= std::min<std::uint64_t>(plan.window_rows(), win.total_rows()))
+      all_ms = ms_since(t0);
   });
   double match_ms = -1.0;
   while (ms_since(t0) < 30000.0) {
     if (match_ms < 0.0 && r->matched_writers() >= 1) match_ms = ms_since(t0);
     {
       std::lock_guard lk(m);
-      if (ready_ms >= 0.0 && match_ms >= 0.0) break;
+      if (ready_ms >= 0.0 && all_ms >= 0.0 && match_ms >= 0.0) break;
     }
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
   r.reset();
   std::lock_guard lk(m);
-  std::printf("RESULT table_join pair=%s->%s profile=%s rows_needed=%llu match_ms=%.1f ready_ms=%.1f "
-              "ready_after_match_ms=%.1f window_rows=%llu\n",
+  std::printf("RESULT table_join pair=%s->%s profile=%s rows_needed=%llu match_ms=%.1f "
+              "ready_after_match_ms=%.1f history_after_match_ms=%.1f window_rows=%llu\n",
               std::string(dds::to_string(wb)).c_str(), std::string(dds::to_string(rb)).c_str(), profile.c_str(),
-              static_cast<unsigned long long>(need), match_ms, ready_ms,
-              ready_ms >= 0 && match_ms >= 0 ? ready_ms - match_ms : -1.0,
-              static_cast<unsigned long long>(win.end() - win.begin()));
+              static_cast<unsigned long long>(need), match_ms, ready_ms >= 0 && match_ms >= 0 ? ready_ms - match_ms : -1.0,
+              all_ms >= 0 && match_ms >= 0 ? all_ms - match_ms : -1.0, static_cast<unsigned long long>(win.end() - win.begin()));
 }
 
 }  // namespace

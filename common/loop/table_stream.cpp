@@ -29,6 +29,11 @@ TableStreamPlan TableStreamPlan::make(std::uint64_t total_rows, std::uint32_t ch
   return p;
 }
 
+std::uint64_t TableStreamPlan::ready_rows(double period_s) const {
+  const auto two_seconds = static_cast<std::uint64_t>(std::ceil(2.0 / period_s));
+  return std::min(look_ahead_rows(), std::max<std::uint64_t>(2ull * chunk_rows, two_seconds));
+}
+
 TableSource::TableSource(const scenario::Scenario& s, std::uint32_t chunk_rows)
     : arm_(std::make_shared<const model::ScaraModel>(s.arm)),
       traj_(trajectory::make_trajectory(s.trajectory, arm_->dof())),

@@ -37,6 +37,10 @@ struct TableStreamPlan {
   bool streamed() const { return look_ahead_chunks < total_chunks; }
   std::uint64_t window_rows() const { return history_chunks * chunk_rows; }  ///< a reader's ring
   std::uint64_t look_ahead_rows() const { return look_ahead_chunks * chunk_rows; }
+  /// Rows a controller must hold from its current step before it is Ready: two chunks and at
+  /// least 2 s of control periods (the history's rest follows at tens of chunks a second, far
+  /// faster than the run consumes one), at most the look-ahead.
+  std::uint64_t ready_rows(double period_s) const;
 
   /// From the `table` QoS profile: keep-last depth H ≥ 3 streams with look-ahead H − 2; keep-all
   /// (or a table that fits) sends everything. std::invalid_argument for a depth below 3.

@@ -36,6 +36,7 @@ ControllerService::ControllerService(ServiceNode& node, ControllerFaults faults,
       steps_(static_cast<std::uint64_t>(e_.scenario.steps())),
       table_id_(table_id_for(e_.scenario)),
       period_ns_(static_cast<std::int64_t>(std::llround(e_.scenario.control_period * 1e9))),
+      max_seq_jump_(static_cast<std::uint64_t>(std::ceil(10.0 / e_.scenario.control_period))),
       window_(table_id_, 0) {}
 
 ControllerService::~ControllerService() { on_shutdown(); }
@@ -131,8 +132,8 @@ void ControllerService::fill_row(std::uint64_t k, TableRow& row) {
 std::string ControllerService::waiting_for() {
   {
     std::lock_guard lk(m_);
-    const std::uint64_t need = window_.shaped() ? std::min(plan_.look_ahead_rows(), window_.total_rows() - window_.begin())
-                                                : plan_.look_ahead_rows();
+    const std::uint64_t ready = plan_.ready_rows(e_.scenario.control_period);
+    const std::uint64_t need = window_.shaped() ? std::min(ready, window_.total_rows() - window_.begin()) : ready;
     if (!window_.shaped() || window_.end() - window_.begin() < need)
       return "table " + std::to_string(table_id_) + ": " + std::to_string(window_.end() - window_.begin()) + "/" +
              std::to_string(need) + " rows from row " + std::to_string(window_.begin()) +
@@ -196,6 +197,13 @@ void ControllerService::on_activate(bool late_join) {
 
 void ControllerService::on_state(const dds::JointStateMsg& st) {
   if (closed_) return;
+  // Not this run's stream (a forged or foreign sample): a seq beyond the scenario, or far beyond
+  // the newest (10 s of steps; a real gap is a few lost samples). Ignored and counted — it must
+  // neither lock the genuine states out as "older" nor run the link emulator up to it.
+  if (st.seq >= steps_ || (have_seq_ && st.seq > next_seq_ + max_seq_jump_)) {
+    ++foreign_;
+    return;
+  }
   if (lockstep_ && st.seq < window_.total_rows() && !window_.has(st.seq) && st.seq >= window_.begin()) {
     // Virtual time: the state waits for its row (the plant waits for the answer). The heartbeat
     // names the row now, so the planner writes it without waiting for the next beat.
@@ -320,6 +328,7 @@ std::string ControllerService::counters_json() const {
                       {"silences", k.silences},            {"network_lost", network_lost_},
                       {"warmup_states", k.warmup_states},  {"inbox_dropped", inbox_.dropped()},
                       {"telemetry_backpressure", est_out_->blocked()}, {"rows_missing", rows_missing_},
+                      {"foreign_states", foreign_},
                       {"table_gaps", window_.gaps()}, {"table_window_rows", window_.capacity()}};
   j["last_seq"] = core_->last_seq() ? nlohmann::json(*core_->last_seq()) : nlohmann::json(nullptr);
   j["resumed_from"] = core_->resumed_from_seq() ? nlohmann::json(*core_->resumed_from_seq()) : nlohmann::json(nullptr);

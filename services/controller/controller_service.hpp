@@ -7,8 +7,8 @@
 //                                 keep-last H chunks): the planner's streamed table, id = hash of
 //                                 the scenario, held in a TableWindow of H chunks (rows at their
 //                                 real size, released as the run moves on: loop/table_stream.hpp).
-//                                 Ready once the first look-ahead (H − 2 chunks, or the table) is
-//                                 in. A lockstep state whose row has not arrived waits for it (the
+//                                 Ready once it holds 2 chunks and 2 s of rows (or the table) from
+//                                 its first row. A lockstep state whose row has not arrived waits for it (the
 //                                 controller's heartbeat then names that row: the planner's cue);
 //                                 in realtime the nearest row is used and counted (missing_rows).
 //     in  dcalnet/joint_state     JointStateMsg     QoS `control_state` (deadline 5 ms), 1 kHz;
@@ -104,6 +104,7 @@ class ControllerService final : public Lifecycle {
   std::uint64_t steps_;
   std::uint32_t table_id_;
   std::int64_t period_ns_;
+  std::uint64_t max_seq_jump_;  ///< 10 s of steps: beyond the newest state, a seq is foreign
 
   std::mutex m_;  ///< the answer path (a DDS callback) vs. the service thread: everything below
   std::shared_ptr<const model::ArmModel> arm_;
@@ -130,7 +131,7 @@ class ControllerService final : public Lifecycle {
 
   dds::TorqueCommandMsg cmd_;
   dds::ParamEstimateMsg est_;
-  std::uint64_t answers_ = 0, network_lost_ = 0, dds_deadline_missed_ = 0;
+  std::uint64_t answers_ = 0, network_lost_ = 0, dds_deadline_missed_ = 0, foreign_ = 0;
   std::uint64_t next_seq_ = 0;  ///< lockstep: the next state expected (gaps = lost on the wire)
   bool have_seq_ = false;
   bool active_ = false;         ///< between the first state and the last: deadline events count

@@ -167,6 +167,8 @@ class Run {
   /// Reported Stopped, or exited.
   bool done(const std::string& name) const;
   void stop_everything(bool graceful);
+  void start_extra_children();
+  void stop_extra_children();
   void fail(Outcome o, std::string reason);
   void note(const std::string& kind, const std::string& name, const std::string& msg);
 
@@ -206,6 +208,7 @@ class Run {
   double last_progress_s_ = -10.0;
   bool tty_ = false, bar_drawn_ = false;
   std::vector<std::string> killed_;
+  std::vector<std::unique_ptr<Child>> extra_;  ///< LaunchOptions::extra_children
 };
 
 void Run::note(const std::string& kind, const std::string& name, const std::string& msg) {
@@ -531,6 +534,38 @@ void Run::stop_everything(bool graceful) {
   sup_.poll();
 }
 
+void Run::start_extra_children() {
+  for (const auto& spec : o_.extra_children) {
+    try {
+      extra_.push_back(std::make_unique<Child>(spec));
+      spdlog::info("launch: started {} (pid {})", spec.name, extra_.back()->pid());
+      note("start", spec.name, "pid " + std::to_string(extra_.back()->pid()));
+    } catch (const ProcessError& err) {
+      spdlog::warn("launch: {} did not start: {}", spec.name, err.what());  // it accompanies the run
+      note("extra_failed", spec.name, err.what());
+    }
+  }
+}
+
+void Run::stop_extra_children() {
+  // SIGINT first: a recorder closes its file, a viewer finishes; then the services' graces.
+  for (const auto& c : extra_)
+    if (c->running()) c->signal_group(SIGINT);
+  const auto step = [&](double seconds, int sig) {
+    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+    for (const auto& c : extra_)
+      while (c->running() && !c->poll() && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (const auto& c : extra_)
+      if (c->running()) c->signal_group(sig);
+  };
+  step(o_.stop_grace_s, SIGTERM);
+  step(o_.term_grace_s, SIGKILL);
+  for (const auto& c : extra_) {
+    if (c->running()) c->kill_and_reap();
+    note("exit", c->name(), c->status() ? c->status()->text() : "?");
+  }
+}
+
 int Run::execute() {
   tty_ = ::isatty(STDERR_FILENO) == 1;
   bin_dir_ = o_.bin_dir;  // resolved and checked by preflight()
@@ -593,6 +628,7 @@ int Run::execute() {
                    std::count_if(e_.processes.begin(), e_.processes.end(),
                                  [](const auto& p) { return p.enabled; }),
                    discovery_s_);
+      start_extra_children();
       write_control(dds::ExperimentCommand::Start);
       start_s_ = seconds_since(t0_);
       last_plant_change_s_ = start_s_;
@@ -629,6 +665,7 @@ int Run::execute() {
   progress(true);
   if (bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
 
+  stop_extra_children();
   stop_everything(*outcome_ == Outcome::Completed || *outcome_ == Outcome::Interrupted);
   close_dds();
   shm_removed_ = clean_fastdds_shm(shm_before_);
@@ -762,6 +799,13 @@ void Run::write_launcher_json(int exit_code) {
       {"foreign_heartbeat_pids", std::vector<pid_t>(foreign_pids_.begin(), foreign_pids_.end())},
       {"shm_removed", shm_removed_},
       {"events", events_},
+      {"extra", [&] {
+         json a = json::array();
+         for (const auto& c : extra_)
+           a.push_back({{"name", c->name()}, {"pid", c->pid()},
+                        {"exit", c->status() ? json(c->status()->text()) : json(nullptr)}});
+         return a;
+       }()},
   };
   int restarts = 0;
   for (const auto& r : sup_.records()) restarts += r.restarts();

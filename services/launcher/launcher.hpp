@@ -65,6 +65,10 @@ struct LaunchOptions {
   std::function<void()> before_dds;
   /// The final say on the exit code (e.g. degraded = 4); nullopt keeps the launcher's.
   std::function<std::optional<int>(const RunOutcome&)> outcome;
+  /// Programs that accompany the run (e.g. a live viewer, a recorder): started once every service
+  /// is Ready, before Start; at the end SIGINT, then SIGTERM and SIGKILL after the grace periods;
+  /// never restarted, and their failure does not fail the run (reported in launcher.json "extra").
+  std::vector<SpawnSpec> extra_children;
 };
 
 /// The log levels every service accepts (--service-log-level is checked against them up front).

@@ -204,7 +204,9 @@ void PlantService::complete_step() {
   if (!done() && lockstep_) next_step();  // state k+1 goes out before applied k (telemetry)
   applied_.send_stamp_ns = dds::wall_now_ns();
   applied_out_->post(applied_);
-  cv_.notify_all();
+  // Only what the service thread waits for (the run's end, a gated step) wakes it: a wake-up
+  // per step would cost a context switch per step on the lockstep path.
+  if (done() || gated_) cv_.notify_all();
 }
 
 void PlantService::on_command(const dds::TorqueCommandMsg& c, std::int64_t arrival_ns) {
@@ -241,8 +243,7 @@ Lifecycle::Update PlantService::on_update() {
     lk.lock();
     if (got) on_command(c_, arrival);
   } else {
-    const std::uint64_t k = k_;
-    cv_.wait_for(lk, 20ms, [&] { return k_ != k || done() || (gated_ && may_begin()); });
+    cv_.wait_for(lk, 20ms, [&] { return done() || (gated_ && may_begin()); });
   }
   if (gated_) {
     const bool late = dds::steady_now_ns() - gated_since_ns_ > timeout_.count();

@@ -156,6 +156,11 @@ TEST(TableStreamPlan, LookAheadStaysInsideTheHistory) {
   const auto whole = loop::TableStreamPlan::make(60'000, 500, all);
   EXPECT_FALSE(whole.streamed());
   EXPECT_EQ(whole.window_rows(), 60'000u);
+  // Ready waits for two chunks and at least 2 s of rows from its first row, not the whole window.
+  EXPECT_EQ(p.ready_rows(1e-3), 2000u);
+  EXPECT_EQ(loop::TableStreamPlan::make(3'600'000, 100, keep_last(32)).ready_rows(1e-3), 2000u);
+  EXPECT_EQ(loop::TableStreamPlan::make(3'600'000, 5000, keep_last(32)).ready_rows(1e-3), 10'000u);
+  EXPECT_EQ(loop::TableStreamPlan::make(500, 100, keep_last(32)).ready_rows(1e-3), 500u);  // the table
   EXPECT_THROW(loop::TableStreamPlan::make(60'000, 500, keep_last(2)), std::invalid_argument);
   EXPECT_THROW(loop::TableStreamPlan::make(60'000, 0, keep_last(32)), std::invalid_argument);
 }

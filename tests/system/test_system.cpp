@@ -121,7 +121,12 @@ INSTANTIATE_TEST_SUITE_P(
                      "controller: {backend: cyclone}}\n", 208, 0.0},
         LockstepCase{"mixed_dcal", "dcal", "cyclone",
                      "processes: {planner: {backend: fastdds}, plant: {backend: fastdds}, "
-                     "controller: {backend: cyclone}}\n", 210, 0.0}),
+                     "controller: {backend: cyclone}}\n", 210, 0.0},
+        // The other loop path: states and commands handed to the service threads (the default
+        // answers them in the readers' callbacks) — the same record, bit for bit.
+        LockstepCase{"cyclone_dcal_thread", "dcal", "cyclone",
+                     "processes: {controller: {extra_args: [--loop-path, thread]}, "
+                     "plant: {extra_args: [--loop-path, thread]}}\n", 220, 0.0}),
     [](const auto& p) { return std::string(p.param.name); });
 
 // ---------------------------------------------------------------------------------------------
