@@ -105,13 +105,15 @@ done
 mv "$tmp/identities.txt" "$out/identities.txt"
 
 # ---- governance: every domain, no unauthenticated participant, everything encrypted --------------
+# Domains 0..230: Cyclone 0.10 refuses to parse a governance or permissions document naming a
+# domain id above 230 ("Can not parse governance file"), so secured domains stay within it.
 cat > "$out/governance.xml" <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
     <domain_rule>
-      <domains><id_range><min>0</min><max>232</max></id_range></domains>
+      <domains><id_range><min>0</min><max>230</max></id_range></domains>
       <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
@@ -146,7 +148,7 @@ EOF
     echo "      <subject_name>$rfc</subject_name>"
     echo "      <validity><not_before>$not_before</not_before><not_after>$not_after</not_after></validity>"
     echo "      <allow_rule>"
-    echo "        <domains><id_range><min>0</min><max>232</max></id_range></domains>"
+    echo "        <domains><id_range><min>0</min><max>230</max></id_range></domains>"
     if [ -n "${publish[$who]}" ]; then
       echo "        <publish><topics>"
       for t in ${publish[$who]}; do echo "          <topic>$t</topic>"; done
