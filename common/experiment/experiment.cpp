@@ -161,6 +161,15 @@ class Reader {
 };
 
 const char* const kLaws[] = {"ecal", "dcal", "eccl", "dccl"};
+
+/// "local", or a host of a hosts file (the launcher's --hosts writes it; the rule of
+/// services/hosts/hosts_file.cpp: 1..13 characters a-z, 0-9, '-', starting with a letter).
+bool valid_host(const std::string& h) {
+  if (h == "local") return true;
+  if (h.empty() || h.size() > 13 || !(h[0] >= 'a' && h[0] <= 'z')) return false;
+  return std::all_of(h.begin(), h.end(), [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-'; });
+}
+const char* const kHostRule = "expected \"local\" or a host name of a hosts file (a-z, 0-9, '-', 1..13 characters)";
 const char* const kModes[] = {"lockstep", "realtime"};
 
 /// A path from the file: absolute as given, else against `base`; normalised.
@@ -311,7 +320,7 @@ void validate(const Experiment& e) {
     if (!seen.insert(pr.name).second) bad("processes", pr.name, "service given twice");
     if (!contains(kBackends, pr.backend))
       bad(k + ".backend", pr.backend, "must be one of cyclone, fastdds");
-    if (pr.host != "local") bad(k + ".host", pr.host, "only \"local\" is implemented");
+    if (!valid_host(pr.host)) bad(k + ".host", pr.host, kHostRule);
     if (pr.max_restarts < 0) bad(k + ".max_restarts", std::to_string(pr.max_restarts), "must be >= 0");
   }
   // The loop cannot run without these four; telemetry is optional.
@@ -453,7 +462,7 @@ Experiment parse_experiment(const std::string& yaml_text, const fs::path& file_l
       if (auto n = pn["backend"]) spec.backend = rd.one_of(n, path + ".backend", kBackends);
       if (auto n = pn["host"]) {
         spec.host = rd.text(n, path + ".host");
-        if (spec.host != "local") rd.fail(path + ".host", n, "only \"local\" is implemented");
+        if (!valid_host(spec.host)) rd.fail(path + ".host", n, kHostRule);
       }
       if (auto n = pn["enabled"]) spec.enabled = rd.boolean(n, path + ".enabled");
       if (auto n = pn["restart"]) spec.restart = rd.boolean(n, path + ".restart");

@@ -12,7 +12,7 @@ add_dependencies(dcalnet dcalnet_hosts_guardian)  # `hosts up` and `launch --hos
 # `dcalnet launch` (services/launcher/) exists only in DDS builds.
 if(DCALNET_BUILD_DDS)
   target_sources(dcalnet PRIVATE launch.cpp)
-  target_link_libraries(dcalnet PRIVATE dcalnet::launcher)
+  target_link_libraries(dcalnet PRIVATE dcalnet::launcher dcalnet::hosts_launch)
   target_compile_definitions(dcalnet PRIVATE DCALNET_HAVE_LAUNCH=1)
 endif()
 # watch, record, replay, export, topic, node (#9): read-only tools over services/web; they need the

@@ -11,6 +11,7 @@
 
 #include "core/exit_codes.hpp"
 #include "figures.hpp"
+#include "hosts/hosted_launch.hpp"
 #include "launcher/launcher.hpp"
 #include "subcommand.hpp"
 
@@ -32,6 +33,7 @@ struct LaunchArgs {
   double finish_grace = 30.0;
   bool no_figures = false;
   bool no_progress = false;
+  std::string hosts;
 };
 
 int run(const LaunchArgs& a) {
@@ -59,6 +61,20 @@ int run(const LaunchArgs& a) {
       if (!f.theta.empty()) spdlog::info("launch: figures {}, {}, {}", f.position.filename().string(),
                                          f.velocity.filename().string(), f.theta.filename().string());
     };
+  }
+  // --hosts: the services run on the hosts of that file (namespaces made and removed around the
+  // run, services/hosts/hosted_launch.hpp).
+  std::unique_ptr<hosts::HostedLaunch> hosted;
+  if (!a.hosts.empty()) {
+    try {
+      hosts::UpOptions up;
+      up.bin_dir = a.bin_dir;
+      hosted = std::make_unique<hosts::HostedLaunch>(a.hosts, up);
+    } catch (const hosts::HostsError& err) {
+      spdlog::error("launch: {}", err.what());
+      return kExitBadInput;
+    }
+    hosted->install(o);
   }
   return launcher::run_launch(o);
 }
@@ -94,6 +110,9 @@ void register_launch(CLI::App& root, Registry& reg) {
   sub->add_option("--finish-grace", a->finish_grace,
                   "after the plant is done, wait at most this long for the monitor before Stop [s]")
       ->capture_default_str();
+  sub->add_option("--hosts", a->hosts,
+                  "run the services on the hosts of this file (deploy/hosts/netns-3.yaml: network namespaces "
+                  "made and removed around the run; ssh hosts: real machines)");
   sub->add_flag("--no-figures", a->no_figures, "do not draw the PNG figures");
   sub->add_flag("--no-progress", a->no_progress, "no progress line");
   sub->footer(std::string(kExitCodeHelp) +

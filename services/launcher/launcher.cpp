@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -194,6 +195,7 @@ class Run {
   std::uint32_t alarms_ = 0;
 
   std::optional<Outcome> outcome_;
+  std::string outcome_word_;  ///< as the outcome hook left it ("" = the launcher's own word)
   std::string reason_;
   json events_ = json::array();
   json outages_ = json::array();
@@ -201,6 +203,12 @@ class Run {
 
   double discovery_s_ = -1.0, start_s_ = -1.0, plant_done_s_ = -1.0;
   double last_plant_t_ = -1.0, last_plant_change_s_ = 0.0;
+  Tick tick() {
+    const double now = seconds_since(t0_);
+    double t = last_plant_t_;
+    if (t >= 0.0 && e_.mode == experiment::Mode::Realtime && !plant_done_) t += now - last_plant_change_s_;
+    return Tick{t, now, sup_};
+  }
   bool plant_done_ = false;
   int signals_seen_ = 0;
   double last_progress_s_ = -10.0;
@@ -602,6 +610,7 @@ int Run::execute() {
   // Supervision until the run ends.
   while (!outcome_ && start_s_ >= 0.0) {
     if (!step()) break;
+    if (o_.on_tick) o_.on_tick(tick());
     if (sup_.all_exited()) break;
     const double now = seconds_since(t0_);
     // The plant is done, and the monitor (which writes the run folder) too: Stop the rest. The
@@ -629,6 +638,7 @@ int Run::execute() {
   progress(true);
   if (bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
 
+  if (o_.before_stop) o_.before_stop(tick());
   stop_everything(*outcome_ == Outcome::Completed || *outcome_ == Outcome::Interrupted);
   close_dds();
   shm_removed_ = clean_fastdds_shm(shm_before_);
@@ -675,19 +685,25 @@ int Run::execute() {
              : *outcome_ == Outcome::Interrupted ? kExitInterrupted
              : *outcome_ == Outcome::Diverged    ? kExitDiverged
                                                  : kExitFailed;
+  const char* words_lc[] = {"completed", "failed", "aborted", "interrupted", "diverged"};
+  std::string word = words_lc[static_cast<int>(*outcome_)];
   if (o_.outcome) {  // e.g. completed but degraded (4): the caller's rules
-    const char* words_lc[] = {"completed", "failed", "aborted", "interrupted", "diverged"};
-    RunOutcome ro{words_lc[static_cast<int>(*outcome_)], code, reason_, read_json_file(out_ / "summary.json"),
-                  read_json_file(out_ / "network.json")};
+    RunOutcome ro{word, code, reason_, read_json_file(out_ / "summary.json"), read_json_file(out_ / "network.json")};
     if (const auto c = o_.outcome(ro)) {
       if (*c != code) note("outcome", "", "exit code " + std::to_string(code) + " -> " + std::to_string(*c));
       code = *c;
+      if (ro.outcome != word) note("outcome", "", word + " -> " + ro.outcome + ": " + ro.reason);
+      word = ro.outcome;
+      reason_ = ro.reason;
     }
   }
+  outcome_word_ = word;
   write_launcher_json(code);
-  const char* words[] = {"completed", "FAILED", "ABORTED", "interrupted", "DIVERGED"};
-  spdlog::info("launch: {} in {:.1f} s: {}{}", words[static_cast<int>(*outcome_)],
-               seconds_since(t0_), out_.string(), reason_.empty() ? "" : " (" + reason_ + ")");
+  std::string shown = word;
+  if (word != "completed" && word != "interrupted")
+    std::transform(shown.begin(), shown.end(), shown.begin(), [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
+  spdlog::info("launch: {} in {:.1f} s: {}{}", shown, seconds_since(t0_), out_.string(),
+               reason_.empty() ? "" : " (" + reason_ + ")");
   return code;
 }
 
@@ -747,7 +763,7 @@ void Run::write_launcher_json(int exit_code) {
       {"scenario", e_.scenario.name},
       {"duration_s", e_.scenario.duration},
       {"started", iso_now()},
-      {"outcome", words[static_cast<int>(*outcome_)]},
+      {"outcome", outcome_word_.empty() ? std::string(words[static_cast<int>(*outcome_)]) : outcome_word_},
       {"reason", reason_},
       {"exit_code", exit_code},
       {"wall_time_s", wall},
@@ -766,6 +782,7 @@ void Run::write_launcher_json(int exit_code) {
   int restarts = 0;
   for (const auto& r : sup_.records()) restarts += r.restarts();
   j["restarts_total"] = restarts;
+  if (o_.extend_report) o_.extend_report(j);
   std::ofstream(out_ / "launcher.json") << j.dump(2) << "\n";
 }
 
@@ -796,6 +813,7 @@ experiment::Experiment resolve(const LaunchOptions& o) {
     e.scenario.duration = d;
     scenario::validate(e.scenario);
   }
+  if (o.adjust_experiment) o.adjust_experiment(e);
   experiment::validate(e);
   return e;
 }

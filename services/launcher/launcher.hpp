@@ -31,13 +31,23 @@
 
 namespace dcalnet::launcher {
 
-/// What a finished launch knows when it picks its exit code (LaunchOptions::outcome).
+/// What a finished launch knows when it picks its exit code (LaunchOptions::outcome). The hook
+/// may also rename the outcome (e.g. "degraded") and give its reason: launcher.json says so.
 struct RunOutcome {
   std::string outcome;          ///< "completed" | "failed" | "aborted" | "interrupted" | "diverged"
   int exit_code = kExitFailed;  ///< the launcher's own choice
   std::string reason;
   nlohmann::json summary;       ///< the monitor's summary.json (null if none)
   nlohmann::json network;       ///< the monitor's network.json (null if none)
+};
+
+/// What on_tick / before_stop see.
+struct Tick {
+  /// Plant time: the plant's last heartbeat, and in realtime the wall time since it added (the
+  /// plant ticks on the wall clock; heartbeats come every 250 ms). -1 before the first.
+  double plant_t = -1.0;
+  double wall_s = 0.0;     ///< since the launch began
+  Supervisor& supervisor;  ///< the children (signal, restart_now)
 };
 
 struct LaunchOptions {
@@ -63,8 +73,19 @@ struct LaunchOptions {
   std::function<void(SupervisedSpec&, const experiment::ProcessSpec&)> wrap_spawn;
   /// Called right before the launcher opens its own DDS participants (e.g. a setns).
   std::function<void()> before_dds;
-  /// The final say on the exit code (e.g. degraded = 4); nullopt keeps the launcher's.
-  std::function<std::optional<int>(const RunOutcome&)> outcome;
+  /// The final say on the exit code (e.g. degraded = 4); nullopt keeps the launcher's. It may set
+  /// `outcome` and `reason` of the RunOutcome it is given (launcher.json and the last log line).
+  std::function<std::optional<int>(RunOutcome&)> outcome;
+  /// A last change to the resolved experiment, before it is checked and written (e.g. the hosts
+  /// of --hosts: each process's host, the launcher's own transport).
+  std::function<void(experiment::Experiment&)> adjust_experiment;
+  /// Once Start is written, every supervision step (about every 20 ms): e.g. a fault schedule.
+  std::function<void(const Tick&)> on_tick;
+  /// Right before the launcher stops the processes (the run is over): e.g. continue a service a
+  /// fault left stopped, so that it can stop.
+  std::function<void(const Tick&)> before_stop;
+  /// Adds to launcher.json before it is written.
+  std::function<void(nlohmann::json&)> extend_report;
 };
 
 /// The log levels every service accepts (--service-log-level is checked against them up front).

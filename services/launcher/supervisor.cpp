@@ -66,6 +66,7 @@ void Supervisor::reap(Entry& e, std::vector<SupervisionEvent>* events) {
 
 std::vector<SupervisionEvent> Supervisor::poll() {
   std::vector<SupervisionEvent> events;
+  events.swap(queued_);
   for (auto& e : entries_) {
     if (!e.child || !e.child->running()) continue;
     if (!e.child->poll()) continue;
@@ -170,6 +171,36 @@ void Supervisor::kill_all() {
     e.child->kill_and_reap();
     reap(e, nullptr);
     if (was_running) records_[e.record].runs.back().killed_by_launcher = true;
+  }
+}
+
+bool Supervisor::restart_now(const std::string& name, std::string& why) {
+  Entry* e = find(name);
+  if (!e || !e->child) {
+    why = name + " was never started";
+    return false;
+  }
+  ProcessRecord& rec = records_[e->record];
+  const pid_t old = e->child->pid();
+  e->term_sent = true;  // its end is ours, not a crash
+  const ExitStatus st = e->child->kill_and_reap();
+  reap(*e, nullptr);
+  rec.runs.back().stopped_by_launcher = true;
+  if (!e->spec.spawn.log_file.empty())
+    std::ofstream(e->spec.spawn.log_file, std::ios::app)
+        << "\n==== dcalnet launcher: " << name << " (pid " << old << ") restarted on request at " << elapsed_s()
+        << " s ====\n";
+  try {
+    e->child = std::make_unique<Child>(e->spec.spawn);
+    e->term_sent = false;
+    rec.runs.push_back(ProcessRun{e->child->pid(), elapsed_s(), -1.0, std::nullopt, false, false});
+    queued_.push_back(SupervisionEvent{SupervisionEvent::Kind::Restarted, name, old, e->child->pid(), st,
+                                       name + " restarted on request"});
+    return true;
+  } catch (const ProcessError& err) {
+    why = err.what();
+    queued_.push_back(SupervisionEvent{SupervisionEvent::Kind::RestartFailed, name, old, -1, st, why});
+    return false;
   }
 }
 

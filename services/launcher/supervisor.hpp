@@ -82,6 +82,10 @@ class Supervisor {
 
   /// Sends a signal to one service's group (tests: fault injection).
   void signal(const std::string& name, int sig);
+  /// Kills one service and starts it again now, whatever its restart policy (a `restart` fault).
+  /// The killed life counts as stopped by the launcher; the next poll() reports Restarted (or
+  /// RestartFailed). False with `why` if it was never started or cannot be spawned.
+  bool restart_now(const std::string& name, std::string& why);
 
   const std::vector<ProcessRecord>& records() const { return records_; }
   double elapsed_s() const;
@@ -99,6 +103,7 @@ class Supervisor {
 
   std::chrono::steady_clock::time_point t0_;
   std::vector<Entry> entries_;
+  std::vector<SupervisionEvent> queued_;  ///< from restart_now(), returned by the next poll()
   std::vector<ProcessRecord> records_;
   bool stopping_ = false;
 };

@@ -1,0 +1,116 @@
+#include "hosts/hosted_launch.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <fstream>
+
+#include "hosts/ssh.hpp"
+#include "hosts/tool.hpp"
+#include "loop/links.hpp"
+
+namespace dcalnet::hosts {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+HostedLaunch::HostedLaunch(const fs::path& hosts_file, const UpOptions& up) : file_(load_hosts(hosts_file)) {
+  dep_ = Deployment::up(file_, up);
+  for (const auto& c : dep_->cleaned()) spdlog::warn("hosts: {}", c);
+  if (dep_->netns()) {
+    spdlog::info("hosts: {} namespace hosts of {} {} (switch {})", file_.hosts.size(), file_.source.string(),
+                 dep_->attached() ? "(already up: used as they are)" : "up", dep_->plan().switch_ns);
+    wire_ = std::make_unique<WireFaults>(dep_->plan());
+  }
+}
+
+HostedLaunch::~HostedLaunch() {
+  faults_.reset();
+  wire_.reset();
+  if (dep_) {
+    for (const auto& p : dep_->down()) spdlog::error("hosts: {}", p);
+  }
+}
+
+void HostedLaunch::adjust(experiment::Experiment& e) {
+  std::vector<std::string> enabled;
+  for (const auto& p : e.processes)
+    if (p.enabled) enabled.push_back(p.name);
+  check_placement(file_, enabled);
+  for (auto& p : e.processes)
+    if (const Host* h = file_.host_of(p.name)) p.host = h->name;
+  if (dep_->netns()) e.transport_file = dep_->transport_file(dep_->host_of("launcher").name);
+  e_ = e;
+}
+
+fs::path HostedLaunch::host_experiment(const fs::path& run_experiment, const Host& h) {
+  const fs::path dir = run_experiment.parent_path() / "hosts";
+  const fs::path f = dir / (h.name + ".experiment.yaml");
+  std::lock_guard lk(m_);
+  if (fs::exists(f)) return f;
+  fs::create_directories(dir);
+  experiment::Experiment e = experiment::load_experiment(run_experiment);
+  if (dep_->netns()) {
+    // The run folder keeps the host's profile (the deployment's copy goes with the namespaces).
+    const fs::path copy = dir / (h.name + ".transport.yaml");
+    fs::copy_file(dep_->transport_file(h.name), copy, fs::copy_options::overwrite_existing);
+    e.transport_file = copy;
+    run_dir_ = run_experiment.parent_path();
+  }
+  std::ofstream(f) << "# The run's experiment as host '" << h.name << "' runs it (its DDS transport)\n"
+                   << experiment::to_yaml(e);
+  return f;
+}
+
+void HostedLaunch::wrap(launcher::SupervisedSpec& s, const experiment::ProcessSpec& p) {
+  const Host& h = dep_->host_of(p.name);
+  auto& argv = s.spawn.argv;
+  for (std::size_t i = 0; i + 1 < argv.size(); ++i)
+    if (argv[i] == "--experiment") argv[i + 1] = host_experiment(argv[i + 1], h).string();
+  if (dep_->netns()) {
+    argv = dep_->command_for(p.name, argv);
+    return;
+  }
+  if (h.ssh.empty()) return;  // the launcher's own machine
+  // Remote: the program by name (its bin_dir on that host), files in the remote run folder.
+  std::vector<std::string> remote = argv;
+  remote[0] = fs::path(argv[0]).filename().string();
+  argv = ssh_start(h, s.spawn.name, remote);
+}
+
+json HostedLaunch::report() {
+  json placement = json::object(), hosts = json::array();
+  for (const auto& h : file_.hosts) {
+    json j = {{"name", h.name}, {"address", h.address}, {"interface", h.interface}, {"services", h.services}};
+    if (dep_->netns()) j["namespace"] = dep_->namespace_of(h.name);
+    if (!h.ssh.empty()) j["ssh"] = h.ssh;
+    hosts.push_back(j);
+    for (const auto& s : h.services) placement[s] = h.name;
+  }
+  json r = {{"file", file_.source.string()}, {"kind", std::string(to_string(file_.kind))},
+            {"hosts", hosts}, {"placement", placement}, {"attached", dep_->attached()}};
+  if (dep_->netns()) r["switch"] = dep_->plan().switch_ns;
+  if (wire_) {
+    try {
+      json ports = json::object();
+      for (const auto& [host, c] : wire_->ports())
+        ports[host] = {{"udp_frames_sent", c.in_frames}, {"udp_bytes_sent", c.in_bytes},
+                       {"udp_frames_received", c.out_frames}, {"udp_bytes_received", c.out_bytes}};
+      json flows = json::object();
+      for (const auto& [name, c] : wire_->flows())
+        flows[name] = {{"sent", c.sent}, {"delivered", c.delivered}, {"dropped", c.dropped()}};
+      r["wire"] = {{"ports", ports}, {"flows", flows}};
+    } catch (const std::exception& e) {
+      r["wire"] = {{"problem", e.what()}};
+    }
+  }
+  return r;
+}
+
+void HostedLaunch::install(launcher::LaunchOptions& o) {
+  o.adjust_experiment = [this](experiment::Experiment& e) { adjust(e); };
+  o.wrap_spawn = [this](launcher::SupervisedSpec& s, const experiment::ProcessSpec& p) { wrap(s, p); };
+  o.before_dds = [this] { dep_->enter_launcher_host(); };
+  o.extend_report = [this](json& j) { j["hosts"] = report(); };
+}
+
+}  // namespace dcalnet::hosts

@@ -1,0 +1,62 @@
+#pragma once
+// What `dcalnet launch EXP --hosts FILE` adds to a launch, through the launcher's hooks:
+//
+//   adjust_experiment  every process's `host` from the hosts file (the services read the
+//                      placement from it: lockstep fault windows are per host path), and the
+//                      launcher's own transport = its host's generated profile;
+//   wrap_spawn         each service runs on its host: `ip netns exec <ns> …` (namespace hosts) or
+//                      ssh (real machines), with an experiment file of its own whose transport is
+//                      its host's profile (<run>/hosts/<host>.experiment.yaml);
+//   before_dds         the launcher's thread moves into its host's namespace before it opens its
+//                      participants;
+//   on_tick            the fault schedule (fault_runner.hpp) at the plant time the launcher sees;
+//   before_stop        ends every active fault (a hung service is continued, wire rules go);
+//   outcome            degraded (exit 4) by the experiment's thresholds (outcome.hpp);
+//   extend_report      launcher.json gets "hosts" (placement, namespaces, wire counters per
+//                      port and per flow) and "faults" (each fault's begin/end plant time).
+// The namespaces come up in the constructor (a guardian removes them however this process ends)
+// and go in the destructor, after the run — unless a `dcalnet hosts up` of the same file is up,
+// which the launch then uses and leaves up.
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "hosts/deployment.hpp"
+#include "hosts/fault_runner.hpp"
+#include "hosts/hosts_file.hpp"
+#include "hosts/outcome.hpp"
+#include "launcher/launcher.hpp"
+
+namespace dcalnet::hosts {
+
+class HostedLaunch {
+ public:
+  /// Loads the hosts file (HostsError on bad input) and brings its hosts up.
+  HostedLaunch(const std::filesystem::path& hosts_file, const UpOptions& up);
+  ~HostedLaunch();
+  HostedLaunch(const HostedLaunch&) = delete;
+  HostedLaunch& operator=(const HostedLaunch&) = delete;
+
+  /// Installs the hooks above into `o` (this object must outlive the launch).
+  void install(launcher::LaunchOptions& o);
+
+  const Deployment& deployment() const { return *dep_; }
+
+ private:
+  void adjust(experiment::Experiment& e);
+  void wrap(launcher::SupervisedSpec& s, const experiment::ProcessSpec& p);
+  std::filesystem::path host_experiment(const std::filesystem::path& run_experiment, const Host& h);
+  nlohmann::json report();
+
+  HostsFile file_;
+  std::unique_ptr<Deployment> dep_;
+  std::unique_ptr<WireFaults> wire_;
+  std::unique_ptr<FaultRunner> faults_;
+  experiment::Experiment e_;  ///< as adjusted (placement, faults, thresholds)
+  std::filesystem::path run_dir_;
+  std::mutex m_;
+};
+
+}  // namespace dcalnet::hosts
