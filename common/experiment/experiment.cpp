@@ -113,8 +113,15 @@ Schema<ProcessSpec> process_schema() {
   s.text("backend", &P::backend).one_of(backends()).default_is("the experiment's `backend`")
       .doc("DDS backend of this process.");
   s.text("host", &P::host)
-      .rule("\"local\"", [](const std::string& h) { return h == "local" ? "" : "only \"local\" is implemented"; })
-      .doc("Where it runs.");
+      .rule("\"local\" or a host name", [](const std::string& h) {
+        // A host of a hosts file (`launch --hosts` writes it into the resolved experiment; the rule
+        // of services/hosts/hosts_file.cpp: 1..13 characters a-z, 0-9, '-', starting with a letter).
+        if (h == "local") return "";
+        const bool ok = !h.empty() && h.size() <= 13 && h[0] >= 'a' && h[0] <= 'z' &&
+                        std::all_of(h.begin(), h.end(), [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-'; });
+        return ok ? "" : "expected \"local\" or a host name of a hosts file (a-z, 0-9, '-', 1..13 characters)";
+      })
+      .doc("Where it runs: `local`, or a host of the hosts file given to `dcalnet launch --hosts`.");
   s.boolean("enabled", &P::enabled).default_is("`true` (telemetry: `false`)")
       .doc("Run it; only telemetry may be disabled.");
   s.boolean("restart", &P::restart).doc("Restart it when it exits abnormally.");
