@@ -204,9 +204,12 @@ TEST_F(ExperimentFile, RequiredServiceDisabled) {
                "false");
 }
 
-TEST_F(ExperimentFile, RemoteHostNotImplemented) {
-  expect_error(experiment("processes: {plant: {host: robot1}}\n"), "processes.plant.host",
-               "robot1");
+TEST_F(ExperimentFile, HostIsLocalOrAHostName) {
+  // A host name of a hosts file is accepted (launch --hosts writes it); anything else is not.
+  EXPECT_NO_THROW(experiment::load_experiment(experiment("processes: {plant: {host: robot1}}\n")));
+  expect_error(experiment("processes: {plant: {host: Robot_1}}\n"), "processes.plant.host", "Robot_1");
+  expect_error(experiment("processes: {plant: {host: a-very-long-hostname}}\n"), "processes.plant.host",
+               "a-very-long-hostname");
 }
 
 TEST_F(ExperimentFile, MissingQosFile) {
