@@ -1,8 +1,8 @@
 add_library(dcalnet_experiment STATIC experiment.cpp)
 add_library(dcalnet::experiment ALIAS dcalnet_experiment)
 target_link_libraries(dcalnet_experiment
-  PUBLIC dcalnet::core dcalnet::config dcalnet::control dcalnet::scenario
-  PRIVATE dcalnet::linkemu yaml-cpp spdlog::spdlog dcalnet::warnings)
+  PUBLIC dcalnet::core dcalnet::config dcalnet::control dcalnet::scenario dcalnet::linkemu
+  PRIVATE yaml-cpp spdlog::spdlog dcalnet::warnings)
 # Default QoS / transport profiles come from the source tree's deploy/ (DCALNET_DEPLOY_DIR overrides).
 target_compile_definitions(dcalnet_experiment PRIVATE
   DCALNET_DEFAULT_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")

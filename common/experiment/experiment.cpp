@@ -93,6 +93,38 @@ Schema<MonitorPolicy> monitor_schema() {
   return s;
 }
 
+Schema<OutcomePolicy> outcome_schema() {
+  using O = OutcomePolicy;
+  Schema<O> s("when a run is degraded");
+  s.number("max_safe_hold_fraction", &O::max_safe_hold_fraction).ge(0).le(1).why("a fraction.")
+      .doc("Periods in the plant's safe hold / all periods above this: the run is degraded (exit 4).");
+  s.boolean("tracking_alarm_degrades", &O::tracking_alarm_degrades)
+      .doc("The monitor's tracking alarm still raised at the end: the run is degraded (exit 4).");
+  return s;
+}
+
+Schema<linkemu::FaultSpec> fault_schema() {
+  using F = linkemu::FaultSpec;
+  Schema<F> s("one fault");
+  s.number("at", &F::at).unit("s").ge(0).le(1e6).why("plant time of a run.").doc("Plant time the fault begins.");
+  s.number("duration", &F::duration).unit("s").ge(0).le(1e6).why("plant time of a run.")
+      .doc("How long it lasts (network kinds and hang: > 0; kill and restart: 0).");
+  s.choice("kind", &F::kind,
+           {{"loss", F::Kind::Loss}, {"burst", F::Kind::Burst}, {"partition", F::Kind::Partition},
+            {"kill", F::Kind::Kill}, {"hang", F::Kind::Hang}, {"restart", F::Kind::Restart}})
+      .doc("loss / burst / partition: on the wire at the target's host (nftables, namespace hosts); "
+           "kill: SIGKILL; hang: SIGSTOP, SIGCONT after duration; restart: killed and started again.");
+  s.text("target", &F::target).non_empty().doc("A service, or host:<name> of the hosts file (network kinds).");
+  s.text("peer", &F::peer).doc("Network kinds: only the link to this service's (or host:<name>'s) host; \"\" = every link.");
+  s.choice("direction", &F::direction,
+           {{"both", F::Direction::Both}, {"out", F::Direction::Out}, {"in", F::Direction::In}})
+      .doc("Network kinds: what the host sends (out), receives (in), or both.");
+  s.number("rate", &F::rate).ge(0).le(1).why("a probability.").doc("loss: the drop probability per frame.");
+  s.integer("burst", &F::burst).le(1'000'000).why("frames.").doc("burst: frames dropped in a row…");
+  s.integer("every", &F::every).le(1'000'000).why("frames.").doc("…out of every this many.");
+  return s;
+}
+
 Schema<RealtimeSpec> realtime_schema() {
   using R = RealtimeSpec;
   Schema<R> s("the realtime knobs");
@@ -236,6 +268,10 @@ Schema<Experiment> build_schema() {
   s.sub("controller", &E::controller, controller_schema());
   s.sub("plant", &E::plant, plant_schema());
   s.sub("monitor", &E::monitor, monitor_schema());
+  s.sub("outcome", &E::outcome, outcome_schema());
+  s.list("faults", &E::faults, fault_schema())
+      .doc("The fault schedule: each fault begun and ended by the launcher at its plant time, logged "
+           "in launcher.json `faults` (common/linkemu/faults.hpp).");
   std::vector<std::string> services(std::begin(kServices), std::end(kServices));
   s.keyed<ProcessSpec>(
        "processes", services,
@@ -274,6 +310,32 @@ Schema<Experiment> build_schema() {
       if (!contains(kServices, p.name)) c.fail("processes", p.name, "unknown service");
       if (!seen.insert(p.name).second) c.fail("processes", p.name, "service given twice");
     }
+    // The faults against the placement (a process on host "local" is a host of its own); a
+    // host:<name> target is checked again against the hosts file at launch.
+    linkemu::Placement where;
+    where.host_of = [&e](const std::string& svc) -> std::string {
+      const ProcessSpec* p = e.process(svc);
+      if (!p || !p->enabled) return "";
+      return p->host == "local" ? p->name : p->host;
+    };
+    where.host_exists = [&e](const std::string& h) {
+      for (const auto& p : e.processes)
+        if (p.enabled && p.host == h) return true;
+      return false;
+    };
+    try {
+      linkemu::validate_faults(e.faults, where, e.scenario.duration);
+    } catch (const linkemu::FaultError& err) {
+      const std::string what = err.what();
+      const auto q = what.find(" = '"), r = what.find("': ", q);
+      c.fail("faults[" + std::to_string(err.index()) + "]." + err.key(),
+             q == std::string::npos || r == std::string::npos ? std::string() : what.substr(q + 4, r - q - 4),
+             r == std::string::npos ? what : what.substr(r + 3));
+    }
+    for (std::size_t i = 0; i < e.faults.size(); ++i)
+      if (e.faults[i].network() && e.mode == Mode::Lockstep)
+        c.fail("faults[" + std::to_string(i) + "].kind", std::string(linkemu::to_string(e.faults[i].kind)),
+               "network faults act on the wire: they need mode realtime (and namespace hosts, `launch --hosts`)");
     // The loop cannot run without these four; telemetry is optional.
     for (const char* req : {"planner", "controller", "plant", "monitor"}) {
       const ProcessSpec* p = e.process(req);

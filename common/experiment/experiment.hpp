@@ -26,6 +26,7 @@
 
 #include "config/config.hpp"
 #include "control/control_law.hpp"
+#include "linkemu/faults.hpp"
 #include "scenario/scenario.hpp"
 
 namespace dcalnet::experiment {
@@ -113,6 +114,16 @@ struct MonitorPolicy {
   int status_every = 100;             ///< rows between AdaptationStatus samples (0.1 s at 1 kHz)
 };
 
+/// When a run that reached its end is not "completed" but "degraded" (exit 4); the experiment's
+/// `outcome:` map (judged by the launcher, services/hosts/outcome.hpp).
+struct OutcomePolicy {
+  /// Periods in safe hold / all periods above this → degraded. 1 % by default: a 1 s outage of a
+  /// 20 s run (5 %) is degraded, a single missed answer (one period in 20 000) is not.
+  double max_safe_hold_fraction = 0.01;
+  /// The monitor's tracking (instability) alarm still raised at the end → degraded.
+  bool tracking_alarm_degrades = true;
+};
+
 struct Experiment {
   std::string name;
   std::string source_file;
@@ -135,6 +146,9 @@ struct Experiment {
   ControllerPolicy controller;
   PlantPolicy plant;
   MonitorPolicy monitor;
+  OutcomePolicy outcome;
+  /// The fault schedule (common/linkemu/faults.hpp), begun and ended by the launcher.
+  std::vector<linkemu::FaultSpec> faults;
   std::vector<ProcessSpec> processes;   ///< planner, controller, plant, monitor (+ telemetry)
 
   /// The process spec of a service (enabled or not), nullptr if absent.

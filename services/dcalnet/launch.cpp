@@ -12,6 +12,7 @@
 #include "core/exit_codes.hpp"
 #include "figures.hpp"
 #include "hosts/hosted_launch.hpp"
+#include "hosts/run_hooks.hpp"
 #include "launcher/launcher.hpp"
 #include "subcommand.hpp"
 
@@ -76,6 +77,9 @@ int run(const LaunchArgs& a) {
     }
     hosted->install(o);
   }
+  // Every launch: the experiment's fault schedule and the degraded rule (services/hosts/run_hooks.hpp).
+  hosts::RunHooks hooks(hosted ? hosted->wire() : nullptr);
+  hooks.install(o);
   return launcher::run_launch(o);
 }
 }  // namespace

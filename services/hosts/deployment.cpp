@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -13,6 +14,7 @@
 #include <thread>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include "hosts/tool.hpp"
 
@@ -191,6 +193,7 @@ Deployment::~Deployment() {
 }
 
 std::vector<std::string> Deployment::down() {
+  leave_launcher_host();
   std::vector<std::string> problems;
   if (down_ || attached_ || guardian_ < 0) {
     down_ = true;
@@ -244,9 +247,21 @@ std::vector<std::string> Deployment::command_for(const std::string& service,
   return cmd;
 }
 
-void Deployment::enter_launcher_host() const {
+void Deployment::enter_launcher_host() {
   if (!netns()) return;
+  if (home_ns_fd_ < 0) {
+    home_ns_fd_ = ::open("/proc/thread-self/ns/net", O_RDONLY | O_CLOEXEC);
+    if (home_ns_fd_ < 0) throw HostsError(std::string("cannot open /proc/thread-self/ns/net: ") + std::strerror(errno));
+  }
   enter_namespace(namespace_of(host_of("launcher").name));
+}
+
+void Deployment::leave_launcher_host() {
+  if (home_ns_fd_ < 0) return;
+  if (::setns(home_ns_fd_, CLONE_NEWNET) != 0)
+    spdlog::error("hosts: cannot return to the launcher's own network namespace: {}", std::strerror(errno));
+  ::close(home_ns_fd_);
+  home_ns_fd_ = -1;
 }
 
 DeploymentState up_standalone(const HostsFile& h, const fs::path& bin_dir, std::vector<std::string>* cleaned) {

@@ -68,7 +68,10 @@ class Deployment {
 
   /// Moves the calling thread into the launcher's host (netns; a no-op for ssh deployments, where
   /// the launcher's host is this machine). Call before opening any DDS participant.
-  void enter_launcher_host() const;
+  void enter_launcher_host();
+  /// Moves the thread that entered back to the namespace it came from (down() does it first: a
+  /// process still inside a host when the guardian removes it would be killed with the services).
+  void leave_launcher_host();
 
  private:
   explicit Deployment(HostsFile h) : file_(std::move(h)) {}
@@ -81,6 +84,7 @@ class Deployment {
   pid_t guardian_ = -1;
   int watch_fd_ = -1;   ///< write end of the guardian's watch pipe
   int report_fd_ = -1;  ///< read end of its report pipe (the down report)
+  int home_ns_fd_ = -1; ///< the network namespace enter_launcher_host() left
 };
 
 /// Where dcalnet-hosts-guardian is: `bin_dir`, else $DCALNET_BIN_DIR, else beside this program.

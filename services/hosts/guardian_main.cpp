@@ -183,7 +183,7 @@ int main(int argc, char** argv) {
       if (got == 0 || (got < 0 && errno != EINTR && errno != EAGAIN)) break;
     }
   }
-  const auto problems = destroy_netns(st.plan);
+  const auto problems = destroy_netns(st.plan, st.owner > 0 ? static_cast<pid_t>(st.owner) : 0);
   std::error_code ec;
   std::filesystem::remove_all(state_dir() / std::to_string(st.owner), ec);
   std::filesystem::remove(state_file(st.owner), ec);

@@ -24,7 +24,6 @@ HostedLaunch::HostedLaunch(const fs::path& hosts_file, const UpOptions& up) : fi
 }
 
 HostedLaunch::~HostedLaunch() {
-  faults_.reset();
   wire_.reset();
   if (dep_) {
     for (const auto& p : dep_->down()) spdlog::error("hosts: {}", p);

@@ -9,11 +9,10 @@
 //                      its host's profile (<run>/hosts/<host>.experiment.yaml);
 //   before_dds         the launcher's thread moves into its host's namespace before it opens its
 //                      participants;
-//   on_tick            the fault schedule (fault_runner.hpp) at the plant time the launcher sees;
-//   before_stop        ends every active fault (a hung service is continued, wire rules go);
-//   outcome            degraded (exit 4) by the experiment's thresholds (outcome.hpp);
 //   extend_report      launcher.json gets "hosts" (placement, namespaces, wire counters per
-//                      port and per flow) and "faults" (each fault's begin/end plant time).
+//                      port and per flow).
+// The fault schedule, its log and the outcome judge are RunHooks' (run_hooks.hpp), installed on
+// every launch; with --hosts it acts on this deployment's wire().
 // The namespaces come up in the constructor (a guardian removes them however this process ends)
 // and go in the destructor, after the run — unless a `dcalnet hosts up` of the same file is up,
 // which the launch then uses and leaves up.
@@ -24,9 +23,8 @@
 #include <string>
 
 #include "hosts/deployment.hpp"
-#include "hosts/fault_runner.hpp"
+#include "hosts/wire_faults.hpp"
 #include "hosts/hosts_file.hpp"
-#include "hosts/outcome.hpp"
 #include "launcher/launcher.hpp"
 
 namespace dcalnet::hosts {
@@ -43,6 +41,8 @@ class HostedLaunch {
   void install(launcher::LaunchOptions& o);
 
   const Deployment& deployment() const { return *dep_; }
+  /// The wire faults of namespace hosts (null for ssh hosts): RunHooks acts on them.
+  WireFaults* wire() const { return wire_.get(); }
 
  private:
   void adjust(experiment::Experiment& e);
@@ -53,7 +53,6 @@ class HostedLaunch {
   HostsFile file_;
   std::unique_ptr<Deployment> dep_;
   std::unique_ptr<WireFaults> wire_;
-  std::unique_ptr<FaultRunner> faults_;
   experiment::Experiment e_;  ///< as adjusted (placement, faults, thresholds)
   std::filesystem::path run_dir_;
   std::mutex m_;

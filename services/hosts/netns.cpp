@@ -255,7 +255,7 @@ void create_netns(const NetnsPlan& plan) {
   }
 }
 
-std::vector<std::string> destroy_netns(const NetnsPlan& plan) {
+std::vector<std::string> destroy_netns(const NetnsPlan& plan, pid_t spare) {
   std::vector<std::string> problems;
   const auto existing = list_namespaces();
   const std::set<std::string> have(existing.begin(), existing.end());
@@ -270,7 +270,7 @@ std::vector<std::string> destroy_netns(const NetnsPlan& plan) {
       pid_t pid = 0;
       bool any = false;
       while (pids >> pid)
-        if (pid > 0 && pid != ::getpid()) any = ::kill(pid, SIGKILL) == 0 || any;
+        if (pid > 0 && pid != ::getpid() && pid != spare) any = ::kill(pid, SIGKILL) == 0 || any;
       if (any) std::this_thread::sleep_for(std::chrono::milliseconds(50));
       check_tool({"ip", "netns", "del", ns});
     } catch (const std::exception& e) {

@@ -91,8 +91,9 @@ std::vector<std::string> list_namespaces();
 /// after removing whatever it made.
 void create_netns(const NetnsPlan& plan);
 /// Kills the processes still inside (they can only be the deployment's own) and deletes every
-/// namespace of the plan; returns the problems met (never throws).
-std::vector<std::string> destroy_netns(const NetnsPlan& plan);
+/// namespace of the plan; returns the problems met (never throws). `spare` (the deployment's
+/// owner, a launcher that may still have a thread inside) is never killed.
+std::vector<std::string> destroy_netns(const NetnsPlan& plan, pid_t spare = 0);
 
 struct Leftover {
   pid_t owner = -1;

@@ -1,0 +1,26 @@
+# Runs on namespace hosts (label `hosts`: root, serial; deploy/test.sh runs them under netguard).
+#   test_hosts_system: `dcalnet launch --hosts deploy/hosts/netns-3.yaml` — the lockstep identity
+#   with `dcalnet sim` on three namespace hosts per vendor set-up, and the fault system tests of an
+#   experiment's `faults:` (process kill / hang / restart, a partition of the plant's host).
+# Each launch makes its own namespaces and its guardian removes them on every exit path; the tests
+# check that none is left.
+if(DCALNET_BUILD_DDS)
+  include(GoogleTest)
+  add_executable(test_hosts_system test_hosts_system.cpp ${PROJECT_SOURCE_DIR}/tests/system/system_util.cpp)
+  target_include_directories(test_hosts_system PRIVATE ${PROJECT_SOURCE_DIR}/tests/system)
+  target_link_libraries(test_hosts_system PRIVATE dcalnet::launcher_proc dcalnet::loop dcalnet::sim
+    dcalnet::scenario dcalnet::hosts nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_hosts_system PRIVATE
+    DCALNET_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+    DCALNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DCALNET_TEST_RUNS_DIR="${CMAKE_BINARY_DIR}/test-runs")
+  dcalnet_set_warnings(test_hosts_system)
+  foreach(t dcalnet dcalnet_hosts_guardian dcalnet_planner_exe dcalnet_controller_exe dcalnet_plant_exe
+            dcalnet_monitor_exe dcalnet_telemetry_exe)
+    if(TARGET ${t})
+      add_dependencies(test_hosts_system ${t})
+    endif()
+  endforeach()
+  gtest_discover_tests(test_hosts_system PROPERTIES LABELS hosts RUN_SERIAL TRUE TIMEOUT 300
+    DISCOVERY_TIMEOUT 60)
+endif()

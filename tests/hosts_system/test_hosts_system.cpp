@@ -1,0 +1,299 @@
+// `dcalnet launch EXP --hosts deploy/hosts/netns-3.yaml` (label `hosts`: root, serial, under
+// netguard in deploy/test.sh): the four services on three network-namespace hosts that the launch
+// makes and removes itself (plant alone on plant-host, controller + planner on control-host,
+// monitor + the launcher on ops-host), their DDS traffic crossing veths and a switch namespace.
+//
+//  - Identity: a case ii lockstep run there writes the same timeseries.csv, byte for byte, as the
+//    in-process run (loop::run_lockstep = `dcalnet sim --experiment`), on Cyclone, Fast DDS and
+//    mixed vendors: where the services run changes nothing but the wire.
+//  - Faults of an experiment's `faults:` (issue "What must hold"), realtime at 1 kHz, each fault
+//    at t = 3 s of an 8 s case ii run: controller killed / hung 1 s → the plant enters its safe
+//    hold within its configured periods (plant.safe_hold_after) and the loop resumes; planner
+//    killed → the controller keeps running on the table it holds; monitor restarted → its record
+//    is complete or the gap is reported; the plant's host partitioned 1 s → safe hold, resumes.
+// Every test checks that the launch left no namespace behind.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <ostream>
+#include <string>
+
+#include "experiment/experiment.hpp"
+#include "hosts/netns.hpp"
+#include "loop/lockstep_sim.hpp"
+#include "system_util.hpp"
+
+namespace dcalnet::systest {
+namespace {
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+fs::path hosts_file() { return source_dir() / "deploy/hosts/netns-3.yaml"; }
+
+/// Namespaces a launcher (pid) made: "dcalnet-<pid>-<host>" (services/hosts/netns.hpp).
+std::vector<std::string> namespaces_of(pid_t launcher) {
+  std::vector<std::string> out;
+  const std::string prefix = "dcalnet-" + std::to_string(launcher) + "-";
+  for (const auto& n : hosts::list_namespaces())
+    if (n.rfind(prefix, 0) == 0) out.push_back(n);
+  return out;
+}
+
+class HostsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (::geteuid() != 0) GTEST_SKIP() << "namespace hosts need root";
+  }
+};
+
+/// One hosted launch to its end: its exit status, the run folder's JSON files; the namespaces it
+/// made are gone afterwards.
+struct HostedRun {
+  launcher::ExitStatus status;
+  json network, summary, launcher;
+  std::string log;
+};
+
+HostedRun run_hosted(const fs::path& exp, const fs::path& run, std::vector<std::string> extra = {}) {
+  extra.insert(extra.end(), {"--hosts", hosts_file().string(), "--timeout", "240", "--stall-timeout", "30"});
+  Launch l(exp, run, extra);
+  const auto st = l.wait(260s);
+  HostedRun r;
+  r.log = l.log_text();
+  EXPECT_TRUE(st) << "launch did not finish\n" << r.log;
+  if (!st) return r;
+  r.status = *st;
+  // Its guardian removed every namespace it made (the launcher waits for that before it exits).
+  EXPECT_EQ(namespaces_of(l.pid()).size(), 0u) << "namespaces left behind";
+  if (fs::exists(run / "network.json")) r.network = read_json(run / "network.json");
+  if (fs::exists(run / "summary.json")) r.summary = read_json(run / "summary.json");
+  if (fs::exists(run / "launcher.json")) r.launcher = read_json(run / "launcher.json");
+  return r;
+}
+
+/// A string member ("" if absent or not a string).
+std::string text_of(const json& j, const char* key) {
+  if (!j.is_object()) return "";
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_string()) return "";
+  const std::string* v = it->get_ptr<const std::string*>();
+  return v ? *v : std::string();
+}
+
+int restarts_of(const json& launcher, const std::string& name) {
+  for (const auto& p : launcher.at("processes"))
+    if (p.at("name") == name) return p.at("restarts").get<int>();
+  ADD_FAILURE() << "no process " << name << " in launcher.json";
+  return -1;
+}
+
+// ---- the lockstep identity on three namespace hosts -------------------------------------------
+
+struct IdentityCase {
+  const char* name;
+  const char* backend;
+  const char* processes;  ///< extra YAML: per-process backends
+};
+void PrintTo(const IdentityCase& c, std::ostream* os) { *os << c.name; }
+
+class HostsIdentity : public HostsTest, public ::testing::WithParamInterface<IdentityCase> {};
+
+TEST_P(HostsIdentity, ThreeNamespaceHostsReproduceTheInProcessRun) {
+  const auto& c = GetParam();
+  const fs::path dir = fresh_dir(std::string("hosts-identity-") + c.name);
+  const KeepOnFailure keep(dir);
+  // 4 s of case ii (4000 lockstep steps): the payload ramp starts and every disturbance acts; a
+  // semantic difference between the two paths shows within the first steps.
+  const fs::path scen = write_scenario(dir, "case2", 4.0);
+  const fs::path exp = write_experiment(dir, {std::string("hosts-identity-") + c.name, scen, "dcal", "lockstep",
+                                              c.backend, 40, std::string("seed: 7\n") + c.processes});
+  const auto e = experiment::load_experiment(exp);
+  loop::LockstepSimOptions o;
+  o.out_dir = dir / "in-process";
+  const auto ref = loop::run_lockstep(e, o);
+  ASSERT_TRUE(ref.complete) << ref.stop_reason;
+
+  const fs::path run = dir / "run";
+  const HostedRun r = run_hosted(exp, run);
+  ASSERT_TRUE(r.status.ok()) << r.status.text() << "\n" << r.log;
+  const std::string a = read_file(dir / "in-process/timeseries.csv");
+  const std::string b = read_file(run / "timeseries.csv");
+  ASSERT_GT(a.size(), 100000u);  // 4001 rows of 17 columns
+  if (a != b) {
+    EXPECT_EQ(compare_csv(read_csv(dir / "in-process/timeseries.csv"), read_csv(run / "timeseries.csv")), "");
+    FAIL() << "the run on namespace hosts differs from the in-process one";
+  }
+  // The services really ran on their hosts and talked over the switch (not vacuous).
+  const json& h = r.launcher.at("hosts");
+  EXPECT_EQ(h.at("placement").at("plant"), "plant-host");
+  EXPECT_EQ(h.at("placement").at("controller"), "control-host");
+  EXPECT_EQ(h.at("placement").at("monitor"), "ops-host");
+  for (const char* host : {"plant-host", "control-host", "ops-host"}) {
+    const json& p = h.at("wire").at("ports").at(host);
+    // At 1 joint_state / step, the plant's port alone carries more than one frame per step.
+    EXPECT_GT(p.at("udp_frames_sent").get<long>() + p.at("udp_frames_received").get<long>(), 4000) << host;
+  }
+  for (const auto& p : r.launcher.at("processes")) {
+    const auto& cmd = p.at("command");
+    ASSERT_GE(cmd.size(), 4u);
+    EXPECT_EQ(cmd[1], "netns") << p.at("name") << " was not started in its host's namespace";
+  }
+  std::printf("[ hosts identity %-8s ] identical over 4000 steps on 3 namespace hosts\n", c.name);
+}
+
+constexpr const char* kMixed =
+    "processes: {planner: {backend: fastdds}, plant: {backend: fastdds}, controller: {backend: cyclone}}\n";
+
+INSTANTIATE_TEST_SUITE_P(Vendors, HostsIdentity,
+                         ::testing::Values(IdentityCase{"cyclone", "cyclone", ""},
+                                           IdentityCase{"fastdds", "fastdds", ""},
+                                           IdentityCase{"mixed", "cyclone", kMixed}),
+                         [](const auto& p) { return std::string(p.param.name); });
+
+// ---- faults ---------------------------------------------------------------------------------
+
+/// An 8 s realtime case ii run on the three hosts with `faults` (YAML list) and more YAML.
+HostedRun fault_run(const std::string& name, const std::string& faults, const std::string& extra) {
+  const fs::path dir = fresh_dir("hosts-fault-" + name);
+  const fs::path scen = write_scenario(dir, "case2", 8.0);
+  const fs::path exp = write_experiment(dir, {"fault-" + name, scen, "dcal", "realtime", "cyclone", 50,
+                                              "faults:\n" + faults + extra});
+  HostedRun r = run_hosted(exp, dir / "run");
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+  return r;
+}
+
+constexpr std::uint64_t kSafeHoldAfter = 50;  ///< PlantPolicy::safe_hold_after default [periods]
+constexpr std::uint64_t kSteps = 8000;        ///< 8 s at 1 kHz
+
+/// The plant's own outage figures must show: an outage of at least `min_outage` periods, a safe
+/// hold entered within safe_hold_after periods of it (every period of the longest outage beyond
+/// the first safe_hold_after was in safe hold), and every period accounted for.
+void expect_safe_hold(const json& plant, std::uint64_t min_outage) {
+  const auto outage = plant.at("longest_outage_steps").get<std::uint64_t>();
+  const auto safe = plant.at("safe_hold_steps").get<std::uint64_t>();
+  EXPECT_GE(outage, min_outage) << plant.dump();
+  EXPECT_GE(plant.at("safe_hold_episodes").get<std::uint64_t>(), 1u);
+  EXPECT_GE(safe + kSafeHoldAfter, outage) << "safe hold came later than safe_hold_after periods into the outage";
+  // Each period applies a new command, holds the last one, or is in safe hold: one of the three.
+  EXPECT_EQ(plant.at("applied_commands").get<std::uint64_t>() + plant.at("hold_steps").get<std::uint64_t>() + safe,
+            plant.at("steps_done").get<std::uint64_t>());
+  EXPECT_EQ(plant.at("steps_done").get<std::uint64_t>(), kSteps);
+}
+
+/// The run spent more than 1 % of its periods in safe hold (OutcomePolicy default): degraded, 4.
+void expect_degraded_by_safe_hold(const HostedRun& r) {
+  EXPECT_EQ(r.status.code, 4) << r.status.text() << "\n" << r.log;
+  EXPECT_EQ(text_of(r.launcher, "outcome"), "degraded");
+  EXPECT_NE(text_of(r.launcher, "reason").find("safe hold"), std::string::npos) << text_of(r.launcher, "reason");
+}
+
+TEST_F(HostsTest, AKilledControllerPutsThePlantInSafeHoldAndTheLoopResumesOnRestart) {
+  const HostedRun r = fault_run("kill", "  - {at: 3.0, kind: kill, target: controller}\n",
+                                "processes: {controller: {restart: true}}\n");
+  ASSERT_FALSE(r.network.is_null()) << r.log;
+  const json& p = r.network.at("plant");
+  // The restarted controller needs a DDS discovery and its table window: ≥ 100 ms without commands.
+  expect_safe_hold(p, 100);
+  EXPECT_EQ(restarts_of(r.launcher, "controller"), 1);
+  // At most one command is applied per period, so before the kill at most 3000: more than 4000
+  // applied means the restarted controller drove the plant for over 1000 periods.
+  EXPECT_GT(p.at("applied_commands").get<std::uint64_t>(), 4000u);
+  EXPECT_TRUE(r.launcher.at("faults").at(0).at("begun").get<bool>());
+  expect_degraded_by_safe_hold(r);
+  std::printf("[ fault kill ] outage %s periods, safe hold %s, applied %s of %llu\n",
+              p.at("longest_outage_steps").dump().c_str(), p.at("safe_hold_steps").dump().c_str(),
+              p.at("applied_commands").dump().c_str(), static_cast<unsigned long long>(kSteps));
+}
+
+TEST_F(HostsTest, AHungControllerPutsThePlantInSafeHoldAndNoStaleCommandIsAppliedAfterItWakes) {
+  const HostedRun r = fault_run("hang", "  - {at: 3.0, duration: 1.0, kind: hang, target: controller}\n", "");
+  ASSERT_FALSE(r.network.is_null()) << r.log;
+  const json& p = r.network.at("plant");
+  // 1 s stopped = 1000 periods; the launcher acts on its own estimate of plant time (heartbeats
+  // every 250 ms, extrapolated on its 20 ms tick), so allow 20 % less.
+  expect_safe_hold(p, 800);
+  EXPECT_EQ(restarts_of(r.launcher, "controller"), 0) << "a hang is not a death";
+  // Woken, the controller answers the states it had queued: the plant may apply none of them
+  // twice or out of order — an answer not newer than the applied one is `older`, one more than
+  // max_command_age_steps old is `stale`; both are counted and never applied. Hence each of the
+  // 8000 periods applied at most one new command (the identity above), and the loop resumed:
+  // more than 3000 (before) + 1000 applied.
+  EXPECT_GT(p.at("applied_commands").get<std::uint64_t>(), 4000u);
+  EXPECT_EQ(r.network.at("monitor").at("duplicates").get<std::uint64_t>(), 0u);
+  const json& f = r.launcher.at("faults").at(0);
+  EXPECT_NEAR(f.at("end_plant_t").get<double>() - f.at("begin_plant_t").get<double>(), 1.0, 0.1);
+  expect_degraded_by_safe_hold(r);
+  const json& rej = p.at("rejected");
+  std::printf("[ fault hang ] outage %s periods, safe hold %s; after the wake rejected stale %s, older %s\n",
+              p.at("longest_outage_steps").dump().c_str(), p.at("safe_hold_steps").dump().c_str(),
+              rej.at("stale").dump().c_str(), rej.at("older").dump().c_str());
+}
+
+TEST_F(HostsTest, AKilledPlannerLeavesTheControllerRunningOnTheTableItHolds) {
+  // The planner restarts (a planner that fails for good aborts a run); while it is gone the
+  // controller must not miss a row and the plant must not miss a command.
+  const HostedRun r = fault_run("planner", "  - {at: 3.0, kind: kill, target: planner}\n",
+                                "processes: {planner: {restart: true}}\n");
+  ASSERT_FALSE(r.network.is_null()) << r.log;
+  EXPECT_TRUE(r.status.ok() || r.status.code == 4) << r.status.text() << "\n" << r.log;
+  EXPECT_EQ(restarts_of(r.launcher, "planner"), 1);
+  const json& c = r.network.at("controller");
+  EXPECT_EQ(c.at("missing_rows").get<std::uint64_t>(), 0u);
+  EXPECT_EQ(c.at("rows_missing").get<std::uint64_t>(), 0u);
+  EXPECT_EQ(c.at("table_gaps").get<std::uint64_t>(), 0u);
+  const json& p = r.network.at("plant");
+  EXPECT_EQ(p.at("safe_hold_episodes").get<std::uint64_t>(), 0u) << p.dump();
+  std::printf("[ fault planner ] controller answered %s, missing rows 0, plant safe hold 0\n",
+              c.at("answered").dump().c_str());
+}
+
+TEST_F(HostsTest, ARestartedMonitorLeavesACompleteRecordOrReportsItsGapExactly) {
+  const HostedRun r = fault_run("monitor", "  - {at: 3.0, kind: restart, target: monitor}\n", "");
+  ASSERT_FALSE(r.network.is_null()) << r.log;
+  EXPECT_EQ(restarts_of(r.launcher, "monitor"), 1);
+  const json& m = r.network.at("monitor");
+  const auto rows = m.at("rows").get<std::uint64_t>();
+  const auto missing = m.at("truth_missing").get<std::uint64_t>();
+  // Either every one of the 8000 rows is there, or the rows that are not are counted: rows +
+  // reported gap = the plant's steps.
+  EXPECT_EQ(rows + missing, kSteps) << m.dump();
+  std::printf("[ fault monitor ] rows %llu, reported missing %llu\n", static_cast<unsigned long long>(rows),
+              static_cast<unsigned long long>(missing));
+}
+
+TEST_F(HostsTest, APartitionOfThePlantsHostPutsItInSafeHoldAndTheLoopResumes) {
+  const HostedRun r = fault_run("partition", "  - {at: 3.0, duration: 1.0, kind: partition, target: plant}\n", "");
+  ASSERT_FALSE(r.network.is_null()) << r.log;
+  const json& p = r.network.at("plant");
+  // 1 s cut off = 1000 periods; the launcher's plant time is an estimate (see the hang): 20 % less.
+  expect_safe_hold(p, 800);
+  EXPECT_GT(p.at("applied_commands").get<std::uint64_t>(), 4000u);  // as for the hang
+  const json& f = r.launcher.at("faults").at(0);
+  EXPECT_EQ(f.at("how"), "wire");
+  // The rule dropped frames both ways (the plant's 1 kHz state alone: ~1000 frames).
+  EXPECT_GT(f.at("wire").at("dropped").get<long>(), 500) << f.dump();
+  EXPECT_EQ(restarts_of(r.launcher, "plant"), 0);
+  expect_degraded_by_safe_hold(r);
+  std::printf("[ fault partition ] outage %s periods, safe hold %s, wire dropped %s of %s frames\n",
+              p.at("longest_outage_steps").dump().c_str(), p.at("safe_hold_steps").dump().c_str(),
+              f.at("wire").at("dropped").dump().c_str(), f.at("wire").at("seen").dump().c_str());
+}
+
+TEST_F(HostsTest, ARealtimeWireFaultWithoutNamespaceHostsIsBadInput) {
+  const fs::path dir = fresh_dir("hosts-fault-nowire");
+  const KeepOnFailure keep(dir);
+  const fs::path scen = write_scenario(dir, "case2", 2.0);
+  const fs::path exp = write_experiment(dir, {"fault-nowire", scen, "dcal", "realtime", "cyclone", 60,
+                                              "faults:\n  - {at: 1.0, duration: 0.5, kind: partition, target: plant}\n"});
+  Launch l(exp, dir / "run", {"--timeout", "60"});
+  const auto st = l.wait(90s);
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->code, 2) << l.log_text();
+  EXPECT_NE(l.log_text().find("faults[0]"), std::string::npos) << l.log_text();
+  EXPECT_NE(l.log_text().find("namespace hosts"), std::string::npos) << l.log_text();
+}
+
+}  // namespace
+}  // namespace dcalnet::systest
