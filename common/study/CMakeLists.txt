@@ -6,6 +6,6 @@ add_library(dcalnet_study STATIC sweep.cpp study.cpp)
 add_library(dcalnet::study ALIAS dcalnet_study)
 target_include_directories(dcalnet_study PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(dcalnet_study
-  PUBLIC dcalnet::loop dcalnet::experiment dcalnet::scenario dcalnet::linkemu nlohmann_json::nlohmann_json
+  PUBLIC dcalnet::config dcalnet::loop dcalnet::experiment dcalnet::scenario dcalnet::linkemu nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp OpenSSL::Crypto dcalnet::warnings)
 target_compile_definitions(dcalnet_study PRIVATE DCALNET_VERSION="${PROJECT_VERSION}")

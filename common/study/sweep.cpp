@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "config/config.hpp"
 #include "scenario/scenario.hpp"
 
 #ifndef DCALNET_VERSION
@@ -25,57 +26,6 @@ std::string num(double v) {
   return o.str();
 }
 
-struct Reader {
-  std::string file;
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key, const std::string& value,
-                         const std::string& why) const {
-    const int line = n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0;
-    throw SweepError(file + (line ? ":" + std::to_string(line) : std::string()) + ": " + key + " = '" + value +
-                     "': " + why);
-  }
-  static std::string text(const YAML::Node& n) {
-    if (!n.IsDefined() || n.IsNull()) return "";
-    if (n.IsScalar()) return n.Scalar();
-    YAML::Emitter e;
-    e << YAML::Flow << n;
-    return e.c_str();
-  }
-  void only(const YAML::Node& map, const std::string& where, std::set<std::string> keys) const {
-    if (!map.IsMap()) fail(map, where, text(map), "must be a map");
-    for (const auto& kv : map) {
-      const std::string k = kv.first.Scalar();
-      if (!keys.count(k)) {
-        std::string list;
-        for (const auto& x : keys) list += (list.empty() ? "" : ", ") + x;
-        fail(kv.first, where.empty() ? k : where + "." + k, text(kv.second), "unknown key (known: " + list + ")");
-      }
-    }
-  }
-  double number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(n, key, text(n), "must be a number");
-    try {
-      std::size_t used = 0;
-      const double v = std::stod(n.Scalar(), &used);
-      if (used != n.Scalar().size() || !std::isfinite(v)) throw std::invalid_argument("x");
-      return v;
-    } catch (const std::exception&) {
-      fail(n, key, n.Scalar(), "must be a finite number");
-    }
-  }
-  int integer(const YAML::Node& n, const std::string& key, int lo, int hi) const {
-    const double v = number(n, key);
-    if (v != std::floor(v) || v < lo || v > hi)
-      fail(n, key, n.Scalar(), "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return static_cast<int>(v);
-  }
-  template <typename F>
-  void list(const YAML::Node& n, const std::string& key, F each) const {
-    if (!n.IsSequence()) fail(n, key, text(n), "must be a list");
-    if (n.size() == 0) fail(n, key, "[]", "an empty grid: give at least one value");
-    for (std::size_t i = 0; i < n.size(); ++i) each(n[i], key + "[" + std::to_string(i) + "]");
-  }
-};
-
 void set_dotted(YAML::Node root, const std::string& path, const YAML::Node& value) {
   std::size_t start = 0;
   YAML::Node cur = root;
@@ -92,155 +42,287 @@ void set_dotted(YAML::Node root, const std::string& path, const YAML::Node& valu
   }
 }
 
-}  // namespace
+using config::Schema;
 
-Sweep parse_sweep(const std::string& yaml_text, const std::filesystem::path& file_label) {
-  const Reader rd{file_label.string()};
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw SweepError(file_label.string() + ":" + std::to_string(e.mark.line + 1) + ": not YAML: " + e.msg);
-  }
-  if (!root.IsMap()) throw SweepError(file_label.string() + ": a sweep file is a map (cases, laws, grid, ...)");
-  rd.only(root, "", {"name", "description", "cases", "laws", "seeds", "grid", "axes", "base", "criteria",
-                     "margins", "validate"});
-  Sweep s;
-  s.file = std::filesystem::absolute(file_label);
-  s.name = root["name"] ? root["name"].Scalar() : file_label.stem().string();
-  if (root["description"]) s.description = root["description"].Scalar();
-  const auto dir = s.file.parent_path();
+// The plant queues at most 64 pending commands (CommandArbiter::kMaxPending): a longer delay
+// would measure the queue, not the loop.
+constexpr int kMaxDelaySteps = 60;
+constexpr const char* kWhyDelay = "the plant queues at most 64 pending commands, so 60 periods is the longest "
+                                  "delay it can carry.";
+constexpr const char* kWhyJitter = "a jitter wider than the longest delay (60 periods) is no longer a delay.";
+constexpr const char* kWhyLoss = "a loss rate is a probability.";
+constexpr const char* kWhyBurst = "a mean burst length counts samples: 1 = independent losses.";
+// Experiment keys a sweep sets itself (per point) and so must not come from `base:`.
+const std::vector<std::string> kBaseKeys{"plant", "controller", "monitor", "robot_id"};
 
-  if (!root["cases"]) rd.fail(root, "cases", "", "required: the scenarios to sweep");
-  rd.list(root["cases"], "cases", [&](const YAML::Node& c, const std::string& key) {
-    rd.only(c, key, {"scenario", "duration"});
-    if (!c["scenario"]) rd.fail(c, key + ".scenario", "", "required");
-    CaseSpec cs;
-    cs.scenario_file = std::filesystem::absolute(dir / c["scenario"].Scalar()).lexically_normal();
-    if (c["duration"]) {
-      cs.duration = rd.number(c["duration"], key + ".duration");
-      if (!(cs.duration > 0.0)) rd.fail(c["duration"], key + ".duration", c["duration"].Scalar(), "must be > 0 s");
-    }
-    try {
-      auto sc = scenario::load_scenario(cs.scenario_file);
-      cs.name = sc.name;
-    } catch (const std::exception& e) {
-      rd.fail(c["scenario"], key + ".scenario", c["scenario"].Scalar(), e.what());
-    }
-    for (const auto& other : s.cases)
-      if (other.name == cs.name) rd.fail(c, key + ".scenario", c["scenario"].Scalar(), "a second case named " + cs.name);
-    s.cases.push_back(cs);
-  });
-  if (!root["laws"]) rd.fail(root, "laws", "", "required: any of ecal, dcal, eccl, dccl");
-  rd.list(root["laws"], "laws", [&](const YAML::Node& n, const std::string& key) {
-    const auto k = control::law_from_string(n.Scalar());
-    if (!n.IsScalar() || !k) rd.fail(n, key, Reader::text(n), "must be one of ecal, dcal, eccl, dccl");
-    for (auto l : s.laws)
-      if (l == *k) rd.fail(n, key, n.Scalar(), "listed twice");
-    s.laws.push_back(*k);
-  });
-  if (root["seeds"]) s.seeds = rd.integer(root["seeds"], "seeds", 1, 1000);
+std::string laws_text(const std::vector<control::LawKind>& laws) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < laws.size(); ++i) s += (i ? ", " : "") + std::string(control::to_string(laws[i]));
+  return s + "]";
+}
 
-  if (const auto g = root["grid"]) {
-    rd.only(g, "grid", {"delay_steps", "delay_split", "jitter_steps", "loss", "burst_len"});
-    if (g["delay_steps"]) {
-      s.delay_steps.clear();
-      rd.list(g["delay_steps"], "grid.delay_steps", [&](const YAML::Node& n, const std::string& key) {
-        const double v = rd.number(n, key);
-        if (v < 0) rd.fail(n, key, n.Scalar(), "a negative delay");
-        // The plant queues at most 64 pending commands (CommandArbiter::kMaxPending).
-        s.delay_steps.push_back(rd.integer(n, key, 0, 60));
-      });
+/// `laws:` — a non-empty list of law names, each once.
+config::Custom<Sweep>::Ops laws_ops() {
+  config::Custom<Sweep>::Ops o;
+  o.type = "list of laws";
+  o.allowed = "each of ecal | dcal | eccl | dccl, at most once";
+  o.decode = [](const YAML::Node& n, Sweep& s, const config::Context& c, const std::string& key) {
+    if (!n.IsSequence()) c.fail(key, n, "expected a list of laws (ecal, dcal, eccl, dccl)");
+    if (n.size() == 0) c.fail(key, n, "must not be empty: give at least one law");
+    std::vector<control::LawKind> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string k = key + "[" + std::to_string(i) + "]";
+      const YAML::Node v = n[i];
+      std::optional<control::LawKind> law;
+      if (v.IsScalar()) law = control::law_from_string(v.Scalar());
+      if (!law || control::to_string(*law) != v.Scalar()) c.fail(k, v, "must be one of ecal | dcal | eccl | dccl");
+      if (std::find(out.begin(), out.end(), *law) != out.end()) c.fail(k, v, "listed twice");
+      out.push_back(*law);
     }
-    if (g["delay_split"]) {
-      s.delay_split = rd.number(g["delay_split"], "grid.delay_split");
-      if (s.delay_split < 0 || s.delay_split > 1)
-        rd.fail(g["delay_split"], "grid.delay_split", g["delay_split"].Scalar(), "must be in [0, 1]");
-    }
-    auto doubles = [&](const char* k, std::vector<double>& out, double lo, double hi, const char* why) {
-      if (!g[k]) return;
-      out.clear();
-      rd.list(g[k], std::string("grid.") + k, [&](const YAML::Node& n, const std::string& key) {
-        const double v = rd.number(n, key);
-        if (v < lo || v > hi) rd.fail(n, key, n.Scalar(), why);
-        out.push_back(v);
-      });
-    };
-    doubles("jitter_steps", s.jitter_steps, 0.0, 60.0, "must be in [0, 60] periods (a negative jitter is no jitter)");
-    doubles("loss", s.loss, 0.0, 1.0, "a loss rate must be in [0, 1]");
-    doubles("burst_len", s.burst_len, 1.0, 1e6, "a mean burst length is >= 1 sample");
-  }
-  if (const auto a = root["axes"]) {
-    if (!a.IsMap()) rd.fail(a, "axes", Reader::text(a), "must be a map: dotted key -> list of values");
-    for (const auto& kv : a) {
-      const std::string key = "axes." + kv.first.Scalar();
+    s.laws = std::move(out);
+  };
+  o.emit = [](YAML::Emitter& e, const Sweep& s) {
+    e << YAML::Flow << YAML::BeginSeq;
+    for (auto l : s.laws) e << std::string(control::to_string(l));
+    e << YAML::EndSeq;
+  };
+  o.text = [](const Sweep& s) { return laws_text(s.laws); };
+  return o;
+}
+
+/// `axes:` — dotted experiment keys → non-empty lists of YAML values.
+config::Custom<Sweep>::Ops axes_ops() {
+  config::Custom<Sweep>::Ops o;
+  o.type = "map: dotted key → list";
+  o.allowed = "any experiment key (scenario keys under `scenario.`), each list not empty";
+  o.decode = [](const YAML::Node& n, Sweep& s, const config::Context& c, const std::string& key) {
+    if (n.IsNull()) return;
+    if (!n.IsMap()) c.fail(key, n, "expected a map: dotted experiment key -> list of values");
+    s.axes.clear();
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const YAML::Node k = it->first, v = it->second;
+      if (!k.IsScalar()) c.fail(key + ".?", k, "keys must be dotted experiment keys");
+      const std::string name = k.Scalar(), where = config::join_key(key, name);
+      try {
+        (void)config::split_path(name);
+      } catch (const config::Error& e) {
+        c.fail(where, k, "not a dotted key: " + e.reason());
+      }
+      for (const auto& [other, _] : s.axes)
+        if (other == name) c.fail(where, v, "axis given twice");
+      if (name == "law" || name == "seed" || name == "mode" || name == "name" || name.rfind("links", 0) == 0)
+        c.fail(where, v, "set by the sweep itself (laws:, seeds:, grid:), not an axis");
+      if (!v.IsSequence()) c.fail(where, v, "expected a list of values");
+      if (v.size() == 0) c.fail(where, v, "an empty axis: give at least one value");
       std::vector<std::string> vals;
-      rd.list(kv.second, key, [&](const YAML::Node& n, const std::string&) { vals.push_back(Reader::text(n)); });
-      s.axes.emplace_back(kv.first.Scalar(), vals);
+      for (std::size_t i = 0; i < v.size(); ++i) vals.push_back(config::node_text(v[i]));
+      s.axes.emplace_back(name, std::move(vals));
     }
-  }
-  if (const auto b = root["base"]) {
-    rd.only(b, "base", {"plant", "controller", "monitor", "robot_id"});
+  };
+  o.emit = [](YAML::Emitter& e, const Sweep& s) {
+    e << YAML::BeginMap;
+    for (const auto& [k, vals] : s.axes) {
+      e << YAML::Key << k << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (const auto& v : vals) e << YAML::Load(v);
+      e << YAML::EndSeq;
+    }
+    e << YAML::EndMap;
+  };
+  o.text = [](const Sweep& s) {
     YAML::Emitter e;
-    e << b;
+    e << YAML::Flow;
+    e << YAML::BeginMap;
+    for (const auto& [k, vals] : s.axes) {
+      e << YAML::Key << k << YAML::Value << YAML::BeginSeq;
+      for (const auto& v : vals) e << YAML::Load(v);
+      e << YAML::EndSeq;
+    }
+    e << YAML::EndMap;
+    return std::string(e.c_str());
+  };
+  return o;
+}
+
+/// `base:` — experiment keys of every point (the policies and the robot id).
+config::Custom<Sweep>::Ops base_ops() {
+  config::Custom<Sweep>::Ops o;
+  o.type = "map of experiment keys";
+  o.allowed = "keys plant, controller, monitor, robot_id";
+  o.decode = [](const YAML::Node& n, Sweep& s, const config::Context& c, const std::string& key) {
+    if (n.IsNull()) return;
+    config::detail::check_map_keys(n, c, key, {kBaseKeys, false}, "a map of experiment keys");
+    YAML::Emitter e;
+    e << n;
     s.base_yaml = e.c_str();
-  }
-  if (const auto c = root["criteria"]) {
-    rd.only(c, "criteria", {"tracks_max_e", "drift_max_rel"});
-    if (c["tracks_max_e"]) s.criteria.tracks_max_e = rd.number(c["tracks_max_e"], "criteria.tracks_max_e");
-    if (c["drift_max_rel"]) s.criteria.drift_max_rel = rd.number(c["drift_max_rel"], "criteria.drift_max_rel");
-    if (!(s.criteria.tracks_max_e > 0))
-      rd.fail(c["tracks_max_e"], "criteria.tracks_max_e", Reader::text(c["tracks_max_e"]), "must be > 0 rad");
-    if (!(s.criteria.drift_max_rel > 0))
-      rd.fail(c["drift_max_rel"], "criteria.drift_max_rel", Reader::text(c["drift_max_rel"]), "must be > 0");
-  }
-  if (const auto m = root["margins"]) {
-    rd.only(m, "margins", {"delay_resolution_steps", "loss_resolution"});
-    if (m["delay_resolution_steps"])
-      s.delay_resolution_steps = rd.integer(m["delay_resolution_steps"], "margins.delay_resolution_steps", 1, 60);
-    if (m["loss_resolution"]) {
-      s.loss_resolution = rd.number(m["loss_resolution"], "margins.loss_resolution");
-      if (!(s.loss_resolution > 0 && s.loss_resolution < 1))
-        rd.fail(m["loss_resolution"], "margins.loss_resolution", m["loss_resolution"].Scalar(), "must be in (0, 1)");
+  };
+  o.emit = [](YAML::Emitter& e, const Sweep& s) {
+    if (s.base_yaml.empty()) e << YAML::Flow << YAML::BeginMap << YAML::EndMap;
+    else e << YAML::Load(s.base_yaml);
+  };
+  o.text = [](const Sweep& s) {
+    if (s.base_yaml.empty()) return std::string("{}");
+    YAML::Emitter e;
+    e << YAML::Flow << YAML::Load(s.base_yaml);
+    return std::string(e.c_str());
+  };
+  return o;
+}
+
+Schema<CaseSpec> case_schema() {
+  Schema<CaseSpec> s("one case");
+  s.path("scenario", &CaseSpec::scenario_file).required().non_empty()
+      .doc("Scenario file (relative to the sweep file's folder); the case is named by the scenario's `name`.");
+  s.number("duration", &CaseSpec::duration).unit("s").gt(0).le(86'400)
+      .why("a horizon over a day is a typo (case iii's drift needs minutes).")
+      .default_is("the scenario's").doc("Horizon override (e.g. case iii over 300 s).");
+  return s;
+}
+
+Schema<ValidatePoint> validate_schema() {
+  using V = ValidatePoint;
+  Schema<V> s("one validation point");
+  s.text("case", &V::case_name).required().non_empty().doc("One of the sweep's cases, by scenario name (case2).");
+  s.choice("law", &V::law,
+           {{"ecal", control::LawKind::ECAL}, {"dcal", control::LawKind::DCAL}, {"eccl", control::LawKind::ECCL},
+            {"dccl", control::LawKind::DCCL}})
+      .required().doc("The law.");
+  s.integer("delay_steps", [](V& v) -> int& { return v.link.delay_steps; }).ge(0).le(kMaxDelaySteps).why(kWhyDelay)
+      .doc("Total loop delay [control periods].");
+  s.number("jitter_steps", [](V& v) -> double& { return v.link.jitter_steps; }).ge(0).le(kMaxDelaySteps)
+      .why(kWhyJitter).doc("Uniform jitter half-width on each link [periods].");
+  s.number("loss", [](V& v) -> double& { return v.link.loss; }).ge(0).le(1).why(kWhyLoss).doc("Loss rate on each link.");
+  s.number("burst_len", [](V& v) -> double& { return v.link.burst_len; }).ge(1).le(1e6).why(kWhyBurst)
+      .doc("Mean burst length [samples].");
+  s.integer("seed", &V::seed).ge(1).le(1'000'000).why("seeds are small positive integers.").doc("The link seed.");
+  return s;
+}
+
+Schema<Sweep> build_schema() {
+  Schema<Sweep> s("a sweep");
+  s.text("name", &Sweep::name).non_empty().default_is("the file's stem").doc("Names the study.");
+  s.text("description", &Sweep::description).doc("One line for the report.");
+  s.list("cases", &Sweep::cases, case_schema()).non_empty().required()
+      .doc("The scenarios to sweep, each at most once.");
+  s.custom("laws", laws_ops()).required().doc("The laws to sweep.");
+  s.integer("seeds", &Sweep::seeds).ge(1).le(1000).why("5 or more where a link is random; 1000 is plenty.")
+      .doc("Seeds 1..N of every point (a point whose links are not random runs once).");
+
+  Schema<Sweep> grid("the link grid");
+  grid.numbers("delay_steps", &Sweep::delay_steps).non_empty().ge(0).le(kMaxDelaySteps).why(kWhyDelay)
+      .doc("Total loop delay state → command [control periods].");
+  grid.number("delay_split", &Sweep::delay_split).ge(0).le(1).why("a share.")
+      .doc("Share of the delay on the state link (rounded to whole periods); the rest is on the command link.");
+  grid.numbers("jitter_steps", &Sweep::jitter_steps).non_empty().ge(0).le(kMaxDelaySteps).why(kWhyJitter)
+      .doc("Uniform jitter, half-width on each link [periods].");
+  grid.numbers("loss", &Sweep::loss).non_empty().ge(0).le(1).why(kWhyLoss).doc("Loss rate on each link.");
+  grid.numbers("burst_len", &Sweep::burst_len).non_empty().ge(1).le(1e6).why(kWhyBurst)
+      .doc("Mean burst length [samples]: 1 = Bernoulli, > 1 = Gilbert–Elliott (the bad state loses all).");
+  s.section("grid", grid);
+
+  s.custom("axes", axes_ops()).default_is("`{}`")
+      .doc("More axes: an experiment key by dotted path (scenario keys under `scenario.`, e.g. "
+           "`scenario.controller.gains.sigma_v`) → its values.");
+  s.custom("base", base_ops()).default_is("`{}`").doc("Experiment keys of every point (policies, robot id).");
+
+  Schema<Criteria> crit("the criteria");
+  crit.number("tracks_max_e", &Criteria::tracks_max_e).unit("rad").gt(0).le(10)
+      .why("an error bound of more than 10 rad tracks nothing.")
+      .doc("`tracks`: max |e| over the last 4 s below this (default: 5 % of the 1 rad move).");
+  crit.number("drift_max_rel", &Criteria::drift_max_rel).gt(0).le(10).why("a relative drift bound.")
+      .doc("`no_drift`: the largest dwell drift of Θ̂ below this × |Θ| (case ii's claim).");
+  s.sub("criteria", &Sweep::criteria, crit);
+
+  Schema<Sweep> margins("the margin refinement");
+  margins.integer("delay_resolution_steps", &Sweep::delay_resolution_steps).ge(1).le(kMaxDelaySteps)
+      .why(kWhyDelay).doc("Bisection stops at this delay step [periods].");
+  margins.number("loss_resolution", &Sweep::loss_resolution).gt(0).lt(1).why("a loss rate step.")
+      .doc("Bisection stops at this loss step.");
+  s.section("margins", margins);
+
+  s.list("validate", &Sweep::validate, validate_schema())
+      .doc("Points re-run through `dcalnet launch`: lockstep (equal to the in-process point bit for bit) "
+           "and realtime on both vendors; never cached.");
+  return s;
+}
+
+/// The experiment error `err` of one point, as a sweep error at the key of the sweep file that
+/// caused it (an axis value or a base key), with that key's line.
+[[noreturn]] void rethrow_point_error(const config::Document& doc, const Sweep& s, const Point& p,
+                                      const config::Error& err) {
+  const config::Context c{&doc, doc.file(), doc.base_dir()};
+  const std::string& k = err.key();
+  const std::string why = err.reason() + " (case " + s.cases.at(p.case_index).name +
+                          (err.key().empty() ? "" : ", experiment key " + err.key()) + ")";
+  for (std::size_t a = 0; a < s.axes.size(); ++a) {
+    const std::string& ax = s.axes[a].first;
+    if (k == ax || k.rfind(ax + ".", 0) == 0 || k.rfind(ax + "[", 0) == 0) {
+      const YAML::Node list = doc.root()["axes"][ax];
+      for (std::size_t i = 0; i < list.size(); ++i)
+        if (config::node_text(list[i]) == p.axis_values[a])
+          c.fail("axes." + ax + "[" + std::to_string(i) + "]", list[i], why);
+      c.fail("axes." + ax, list, why);
     }
   }
-  if (const auto v = root["validate"]) {
-    rd.list(v, "validate", [&](const YAML::Node& n, const std::string& key) {
-      rd.only(n, key, {"case", "law", "delay_steps", "jitter_steps", "loss", "burst_len", "seed"});
-      ValidatePoint p;
-      if (!n["case"] || !n["law"]) rd.fail(n, key, Reader::text(n), "needs case and law");
-      p.case_name = n["case"].Scalar();
-      bool known = false;
-      for (const auto& c : s.cases) known = known || c.name == p.case_name;
-      if (!known) rd.fail(n["case"], key + ".case", p.case_name, "not one of the sweep's cases");
-      const auto law = control::law_from_string(n["law"].Scalar());
-      if (!law) rd.fail(n["law"], key + ".law", n["law"].Scalar(), "must be one of ecal, dcal, eccl, dccl");
-      p.law = *law;
-      if (n["delay_steps"]) p.link.delay_steps = rd.integer(n["delay_steps"], key + ".delay_steps", 0, 60);
-      if (n["jitter_steps"]) p.link.jitter_steps = rd.number(n["jitter_steps"], key + ".jitter_steps");
-      if (n["loss"]) p.link.loss = rd.number(n["loss"], key + ".loss");
-      if (p.link.loss < 0 || p.link.loss > 1) rd.fail(n["loss"], key + ".loss", n["loss"].Scalar(), "must be in [0, 1]");
-      if (n["burst_len"]) p.link.burst_len = rd.number(n["burst_len"], key + ".burst_len");
-      if (p.link.burst_len < 1)
-        rd.fail(n["burst_len"], key + ".burst_len", n["burst_len"].Scalar(), "a mean burst length is >= 1");
-      if (n["seed"]) p.seed = static_cast<std::uint64_t>(rd.integer(n["seed"], key + ".seed", 1, 1000000));
-      s.validate.push_back(p);
-    });
+  for (const auto& b : kBaseKeys)
+    if ((k == b || k.rfind(b + ".", 0) == 0) && doc.find("base." + b).IsDefined()) {
+      c.fail_key("base." + k, err.has_value() ? std::optional<std::string>(err.value()) : std::nullopt, why);
+    }
+  throw SweepError(doc.file(), 0, "cases[" + std::to_string(p.case_index) + "]",
+                   s.cases.at(p.case_index).scenario_file.string(), "does not make a valid experiment: " + why);
+}
+
+Sweep decode_sweep(const config::Document& doc) {
+  Sweep s;
+  s.file = std::filesystem::absolute(doc.file()).lexically_normal();
+  s.name = std::filesystem::path(doc.file()).stem().string();
+  config::decode(schema(), doc, s);
+  const config::Context c{&doc, doc.file(), doc.base_dir()};
+
+  // Each case names a loadable scenario, each scenario once.
+  for (std::size_t i = 0; i < s.cases.size(); ++i) {
+    auto& cs = s.cases[i];
+    const std::string key = "cases[" + std::to_string(i) + "].scenario";
+    try {
+      cs.name = scenario::load_scenario(cs.scenario_file).name;
+    } catch (const std::exception& e) {
+      c.fail_key(key, cs.scenario_file.string(), std::string("the scenario does not load: ") + e.what());
+    }
+    for (std::size_t j = 0; j < i; ++j)
+      if (s.cases[j].name == cs.name) c.fail_key(key, cs.scenario_file.string(), "a second case named " + cs.name);
   }
-  // Every case with every axis combination must make a valid experiment: fail now, not mid-study.
-  for (std::size_t c = 0; c < s.cases.size(); ++c) {
+  // Each validate point names one of the cases.
+  for (std::size_t i = 0; i < s.validate.size(); ++i) {
+    const auto& v = s.validate[i];
+    bool known = false;
+    std::string names;
+    for (const auto& cs : s.cases) {
+      known = known || cs.name == v.case_name;
+      names += (names.empty() ? "" : ", ") + cs.name;
+    }
+    if (!known)
+      c.fail_key("validate[" + std::to_string(i) + "].case", v.case_name, "not one of the sweep's cases (" + names + ")");
+  }
+  // Every case with every axis value must make a valid experiment: fail now, not mid-study.
+  for (std::size_t ci = 0; ci < s.cases.size(); ++ci) {
     Point p;
-    p.case_index = c;
+    p.case_index = ci;
     p.law = s.laws.front();
+    auto check = [&](const Point& q) {
+      try {
+        (void)point_experiment(s, q);
+      } catch (const PointError& e) {
+        rethrow_point_error(doc, s, q, e.cause());
+      }
+    };
     for (std::size_t a = 0; a < s.axes.size(); ++a) {
       for (const auto& v : s.axes[a].second) {
         p.axis_values.assign(s.axes.size(), "");
         for (std::size_t b = 0; b < s.axes.size(); ++b) p.axis_values[b] = s.axes[b].second.front();
         p.axis_values[a] = v;
-        point_experiment(s, p);
+        check(p);
       }
     }
-    if (s.axes.empty()) point_experiment(s, p);
+    if (s.axes.empty()) check(p);
   }
   // A delay the plant ages out would measure its stale-command rejection, not the loop.
   {
@@ -250,21 +332,73 @@ Sweep parse_sweep(const std::string& yaml_text, const std::filesystem::path& fil
     const auto e = point_experiment(s, p);
     const double worst = *std::max_element(s.delay_steps.begin(), s.delay_steps.end()) +
                          2.0 * *std::max_element(s.jitter_steps.begin(), s.jitter_steps.end());
-    if (worst > e.plant.max_command_age_steps)
-      throw SweepError(s.file.string() + ": grid.delay_steps = '" + std::to_string(static_cast<int>(worst)) +
-                       " (with jitter)': exceeds plant.max_command_age_steps = " +
-                       std::to_string(e.plant.max_command_age_steps) +
-                       " (every such command would be rejected as stale); raise it under base: plant:");
+    const std::string why = "exceeds plant.max_command_age_steps = " + std::to_string(e.plant.max_command_age_steps) +
+                            " (every such command would be rejected as stale); raise it under base: plant:";
+    if (worst > e.plant.max_command_age_steps) {
+      // Name the longest delay of the grid (or, if the delays fit alone, the widest jitter).
+      const auto dmax = std::max_element(s.delay_steps.begin(), s.delay_steps.end());
+      const auto jmax = std::max_element(s.jitter_steps.begin(), s.jitter_steps.end());
+      const bool by_delay = *dmax > e.plant.max_command_age_steps || *jmax == 0.0;
+      const std::string key = by_delay ? "grid.delay_steps[" + std::to_string(dmax - s.delay_steps.begin()) + "]"
+                                       : "grid.jitter_steps[" + std::to_string(jmax - s.jitter_steps.begin()) + "]";
+      c.fail_key(key, by_delay ? std::to_string(*dmax) : config::format_number(*jmax),
+                 "the longest delay + 2 x the widest jitter (" + config::format_number(worst) + " periods) " + why);
+    }
+    for (std::size_t i = 0; i < s.validate.size(); ++i) {
+      const auto& l = s.validate[i].link;
+      if (l.delay_steps + 2.0 * l.jitter_steps > e.plant.max_command_age_steps)
+        c.fail_key("validate[" + std::to_string(i) + "].delay_steps", std::to_string(l.delay_steps),
+                   "delay + 2 x jitter " + why);
+    }
   }
   return s;
 }
 
+}  // namespace
+
+SweepError::SweepError(const config::Error& e)
+    : config::Error(e.file(), e.line(), e.key(), e.has_value() ? std::optional<std::string>(e.value()) : std::nullopt,
+                    e.reason()) {}
+
+PointError::PointError(const std::string& what, config::Error cause) : SweepError(what), cause_(std::move(cause)) {}
+
+const config::Schema<Sweep>& schema() {
+  static const Schema<Sweep> s = build_schema();
+  return s;
+}
+
+Sweep parse_sweep(const std::string& yaml_text, const std::filesystem::path& file_label) {
+  try {
+    return decode_sweep(config::Document::parse(yaml_text, file_label.string()));
+  } catch (const SweepError&) {
+    throw;
+  } catch (const config::Error& e) {
+    throw SweepError(e);
+  }
+}
+
 Sweep load_sweep(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw SweepError(file.string() + ": cannot read the sweep file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_sweep(ss.str(), file);
+  try {
+    return decode_sweep(config::Document::load(file));
+  } catch (const SweepError&) {
+    throw;
+  } catch (const config::Error& e) {
+    throw SweepError(e);
+  }
+}
+
+std::string to_yaml(const Sweep& s) { return config::to_yaml(schema(), s); }
+
+config::Kind kind() {
+  return config::make_kind<Sweep>(
+      "sweep", "Sweep", "`deploy/studies/*.yaml`",
+      "A robustness study (`dcalnet study FILE --out DIR`, docs/STUDY.md): cases × laws × a link grid "
+      "(total loop delay split state/command, jitter, Bernoulli or Gilbert–Elliott loss) × any "
+      "experiment key as a further axis, seeds per point, and the points to re-run over DDS. Every grid "
+      "point is an in-process lockstep run, cached under the SHA-256 of what determines it. Relative "
+      "paths are relative to the file's folder. `dcalnet check` also loads every case's scenario and "
+      "builds each case's experiment with every axis value.",
+      schema(), [] { return Sweep{}; }, [](const std::filesystem::path& p) { (void)load_sweep(p); });
 }
 
 std::vector<Point> grid_points(const Sweep& s) {
@@ -340,12 +474,14 @@ experiment::Experiment point_experiment(const Sweep& s, const Point& p) {
     auto e = experiment::parse_experiment(em.c_str(), s.file);
     e.scenario.source_file = cs.scenario_file.string();
     return e;
-  } catch (const std::exception& err) {
+  } catch (const config::Error& err) {
     std::string axes;
     for (std::size_t a = 0; a < s.axes.size(); ++a)
       axes += (axes.empty() ? "" : ", ") + s.axes[a].first + " = '" + p.axis_values[a] + "'";
-    throw SweepError(s.file.string() + ": case " + cs.name + (axes.empty() ? "" : " with axes " + axes) +
-                     " does not make a valid experiment: " + err.what());
+    throw PointError(config::format_error(s.file.string(), 0, "cases[" + std::to_string(p.case_index) + "]", cs.name,
+                                          "with " + (axes.empty() ? std::string("no axes") : "axes " + axes) +
+                                              " does not make a valid experiment: " + err.what()),
+                     err);
   }
 }
 

@@ -1,8 +1,9 @@
 #pragma once
 // A robustness sweep (deploy/studies/*.yaml): which cases, laws, link impairments and parameter
-// axes to run, with how many seeds, and which points to re-run over DDS. Strict like every config:
-// an unknown key, a wrong type, an empty grid, a loss outside [0, 1], a negative delay → SweepError
-// "file:line: key = 'value': reason".
+// axes to run, with how many seeds, and which points to re-run over DDS. Declared once with the
+// configuration layer (common/config: `dcalnet check SWEEP.yaml`, docs/CONFIG.md "Sweep"), strict like
+// every config: an unknown key, a wrong type, an empty grid, a loss outside [0, 1], a negative delay,
+// an axis value that makes no valid experiment → SweepError "file:line: key = 'value': reason".
 //
 //   name: default                      (default: the file's stem)
 //   description: "..."
@@ -31,15 +32,28 @@
 #include <string>
 #include <vector>
 
+#include "config/config.hpp"
 #include "control/control_law.hpp"
 #include "experiment/experiment.hpp"
 #include "linkemu/link_config.hpp"
 
 namespace dcalnet::study {
 
-class SweepError : public std::runtime_error {
+/// A bad sweep file (a config::Error: file, line, key, value, reason).
+class SweepError : public config::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using config::Error::Error;
+  explicit SweepError(const config::Error& e);
+};
+
+/// A point whose experiment does not build; cause() is the experiment's own error.
+class PointError : public SweepError {
+ public:
+  PointError(const std::string& what, config::Error cause);
+  const config::Error& cause() const { return cause_; }
+
+ private:
+  config::Error cause_;
 };
 
 struct CaseSpec {
@@ -91,6 +105,12 @@ struct Sweep {
 
 Sweep load_sweep(const std::filesystem::path& file);
 Sweep parse_sweep(const std::string& yaml_text, const std::filesystem::path& file_label);
+
+/// The schema of a sweep file, the file written back (every key explicit), and the kind
+/// (`dcalnet check`, docs/CONFIG.md).
+const config::Schema<Sweep>& schema();
+std::string to_yaml(const Sweep& s);
+config::Kind kind();
 
 /// One point: a case, a law, a link impairment, one value per axis, a seed.
 struct Point {

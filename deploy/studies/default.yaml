@@ -1,7 +1,7 @@
 # The default robustness study (`./deploy/run-study.sh` runs it after the paper's reproduction):
 # the three cases of section 4 with the four laws over a delay × loss grid, 5 seeds where a link
-# is random. Keys: common/study/sweep.hpp. A point's delay is the total loop delay (state link +
-# command link) in control periods; its loss acts on each link.
+# is random. Keys: docs/CONFIG.md ("Sweep"); `dcalnet check` validates the file. A point's delay
+# is the total loop delay (state link + command link) in control periods; its loss acts on each link.
 #   dcalnet study deploy/studies/default.yaml --out runs/study-default -j 2
 name: default
 description: "Cases i-iii x ECAL, DCAL, ECCL, DCCL over total loop delay x packet loss (lockstep, in process)."

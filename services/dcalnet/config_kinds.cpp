@@ -4,6 +4,7 @@
 #include "experiment/experiment.hpp"
 #include "linkemu/link_config.hpp"
 #include "scenario/scenario.hpp"
+#include "study/sweep.hpp"
 #if DCALNET_HAVE_DDS_KINDS
 #include "dds/qos.hpp"
 #include "dds/transport.hpp"
@@ -71,6 +72,7 @@ const std::vector<config::Kind>& config_kinds() {
     k.push_back(scenario::kind());
     k.push_back(experiment_kind());
     k.push_back(linkemu::kind());
+    k.push_back(study::kind());
 #if DCALNET_HAVE_DDS_KINDS
     k.push_back(dds::qos_kind());
     k.push_back(dds::transport_kind());

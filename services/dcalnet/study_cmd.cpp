@@ -258,7 +258,7 @@ int checked(const std::function<int()>& f) {
   } catch (const BadInput& e) {
     spdlog::error("{}", e.what());
     return kExitBadInput;
-  } catch (const study::SweepError& e) {
+  } catch (const config::Error& e) {  // a sweep (study::SweepError) or a file it names
     spdlog::error("{}", e.what());
     return kExitBadInput;
   }

@@ -63,7 +63,8 @@ TEST(ConfigDocs, EveryKindIsDocumentedAndEveryShippedFileIsRecognised) {
   // Each file under deploy/ that is a configuration is recognised as its kind and valid.
   const std::filesystem::path deploy = std::filesystem::path(DCALNET_SOURCE_DIR) / "deploy";
   const std::map<std::string, std::string> folder_kind{
-      {"scenarios", "scenario"}, {"experiments", "experiment"}, {"links", "links"}, {"qos", "qos"}, {"dds", "transport"}};
+      {"scenarios", "scenario"}, {"experiments", "experiment"}, {"links", "links"}, {"qos", "qos"}, {"dds", "transport"},
+      {"studies", "sweep"}};
   std::set<std::string> kinds;
   for (const auto& k : dcalnet::cli::config_kinds()) kinds.insert(k.name);
   int checked = 0;

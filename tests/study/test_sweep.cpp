@@ -53,6 +53,72 @@ TEST(Sweep, BadInputNamesFileKeyAndValue) {
   expect_error(sweep_file(d, "laws: [dcal]\ngrid: {delay_steps: [30]}\n"), "grid.delay_steps", "30");
 }
 
+// The sweep is declared with the configuration layer: errors carry the line, every part of the
+// file is strict (validate points too), and the file written back loads to the same study.
+TEST(Sweep, ErrorsGiveTheLineAndValidatePointsAreStrict) {
+  const fs::path d = fresh("sweep-lines");
+  auto error_of = [](const fs::path& f) -> std::string {
+    try {
+      load_sweep(f);
+    } catch (const SweepError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const fs::path f = sweep_file(d, "laws: [dcal]\ngrid:\n  delay_steps: [0, 2]\n  loss: [0, 1.5]\n");
+  EXPECT_NE(error_of(f).find(f.string() + ":6: grid.loss[1] = '1.5': must be in [0, 1]"), std::string::npos)
+      << error_of(f);
+  const fs::path neg = sweep_file(d, "laws: [dcal]\ngrid: {jitter_steps: [-1]}\n");
+  EXPECT_NE(error_of(neg).find(":4: grid.jitter_steps[0] = '-1'"), std::string::npos) << error_of(neg);
+  const fs::path twice = sweep_file(d, "laws: [dcal, ecal, dcal]\n");
+  EXPECT_NE(error_of(twice).find(":3: laws[2] = 'dcal': listed twice"), std::string::npos) << error_of(twice);
+  const fs::path vloss = sweep_file(d, "laws: [dcal]\nvalidate:\n  - {case: case2, law: dcal, loss: -0.1}\n");
+  EXPECT_NE(error_of(vloss).find(":5: validate[0].loss = '-0.1'"), std::string::npos) << error_of(vloss);
+  const fs::path vcase = sweep_file(d, "laws: [dcal]\nvalidate:\n  - {case: case9, law: dcal}\n");
+  EXPECT_NE(error_of(vcase).find(":5: validate[0].case = 'case9': not one of the sweep's cases (case2)"),
+            std::string::npos) << error_of(vcase);
+  const fs::path vkey = sweep_file(d, "laws: [dcal]\nvalidate:\n  - {case: case2, law: dcal, delay: 2}\n");
+  EXPECT_NE(error_of(vkey).find("validate[0].delay = '2': unknown key"), std::string::npos) << error_of(vkey);
+  const fs::path vlaw = sweep_file(d, "laws: [dcal]\nvalidate:\n  - {case: case2}\n");
+  EXPECT_NE(error_of(vlaw).find("validate[0].law"), std::string::npos) << error_of(vlaw);
+  // An axis value that makes no valid experiment: the axis entry's own line and value.
+  const fs::path ax = sweep_file(d, "laws: [dcal]\naxes:\n  scenario.timing.control_period: [0.001, -1]\n");
+  EXPECT_NE(error_of(ax).find(":5: axes.scenario.timing.control_period[1] = '-1'"), std::string::npos)
+      << error_of(ax);
+  // A base key the experiment rejects: named under base: with its line.
+  const fs::path base = sweep_file(d, "laws: [dcal]\nbase:\n  plant: {max_command_age_steps: -3}\n");
+  EXPECT_NE(error_of(base).find(":5: base.plant.max_command_age_steps = '-3'"), std::string::npos)
+      << error_of(base);
+  const fs::path bkey = sweep_file(d, "laws: [dcal]\nbase: {seed: 3}\n");
+  EXPECT_NE(error_of(bkey).find("base.seed = '3': unknown key"), std::string::npos) << error_of(bkey);
+  const fs::path empty = sweep_file(d, "laws: []\n");
+  EXPECT_NE(error_of(empty).find(":3: laws = '[]'"), std::string::npos) << error_of(empty);
+  const fs::path nocase = d / "nocase.yaml";
+  std::ofstream(nocase) << "laws: [dcal]\n";
+  EXPECT_NE(error_of(nocase).find("cases: required"), std::string::npos) << error_of(nocase);
+}
+
+TEST(Sweep, WrittenBackLoadsToTheSameStudy) {
+  const fs::path d = fresh("sweep-roundtrip");
+  const auto s = load_sweep(sweep_file(
+      d, "laws: [ecal, dccl]\nseeds: 2\ngrid: {delay_steps: [0, 3], loss: [0, 0.1], burst_len: [1, 4]}\n"
+         "axes: {scenario.controller.gains.sigma_v: [40, 80]}\nbase: {plant: {max_command_age_steps: 30}}\n"
+         "criteria: {tracks_max_e: 0.04}\nvalidate:\n  - {case: case2, law: ecal, delay_steps: 3, seed: 2}\n"));
+  const fs::path back = d / "back.yaml";
+  std::ofstream(back) << to_yaml(s);
+  const auto t = load_sweep(back);
+  EXPECT_EQ(to_yaml(t), to_yaml(s));
+  const auto ps = grid_points(s), pt = grid_points(t);
+  ASSERT_EQ(ps.size(), pt.size());
+  ASSERT_EQ(ps.size(), 2u * 2 * 2 * 2 * 2 * 2);
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    EXPECT_EQ(determinant(t, pt[i], point_experiment(t, pt[i])), determinant(s, ps[i], point_experiment(s, ps[i])));
+  ASSERT_EQ(t.validate.size(), 1u);
+  EXPECT_EQ(t.validate[0].link.delay_steps, 3);
+  EXPECT_EQ(t.validate[0].seed, 2u);
+  EXPECT_EQ(t.criteria.tracks_max_e, 0.04);
+}
+
 TEST(Sweep, GridExpandsEveryCombination) {
   const fs::path d = fresh("sweep-grid");
   const auto s = load_sweep(sweep_file(d, "laws: [ecal, dcal]\nseeds: 3\ngrid: {delay_steps: [0, 2], loss: [0, 0.1]}\n"
