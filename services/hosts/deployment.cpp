@@ -14,7 +14,6 @@
 #include <thread>
 
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 
 #include "hosts/tool.hpp"
 
@@ -193,8 +192,8 @@ Deployment::~Deployment() {
 }
 
 std::vector<std::string> Deployment::down() {
-  leave_launcher_host();
   std::vector<std::string> problems;
+  if (std::string p = leave_launcher_host(); !p.empty()) problems.push_back(p);
   if (down_ || attached_ || guardian_ < 0) {
     down_ = true;
     return problems;
@@ -256,12 +255,14 @@ void Deployment::enter_launcher_host() {
   enter_namespace(namespace_of(host_of("launcher").name));
 }
 
-void Deployment::leave_launcher_host() {
-  if (home_ns_fd_ < 0) return;
+std::string Deployment::leave_launcher_host() {
+  if (home_ns_fd_ < 0) return "";
+  std::string problem;
   if (::setns(home_ns_fd_, CLONE_NEWNET) != 0)
-    spdlog::error("hosts: cannot return to the launcher's own network namespace: {}", std::strerror(errno));
+    problem = std::string("cannot return to the launcher's own network namespace: ") + std::strerror(errno);
   ::close(home_ns_fd_);
   home_ns_fd_ = -1;
+  return problem;
 }
 
 DeploymentState up_standalone(const HostsFile& h, const fs::path& bin_dir, std::vector<std::string>* cleaned) {

@@ -71,7 +71,8 @@ class Deployment {
   void enter_launcher_host();
   /// Moves the thread that entered back to the namespace it came from (down() does it first: a
   /// process still inside a host when the guardian removes it would be killed with the services).
-  void leave_launcher_host();
+  /// Returns "" or the problem.
+  std::string leave_launcher_host();
 
  private:
   explicit Deployment(HostsFile h) : file_(std::move(h)) {}
