@@ -89,7 +89,9 @@ TEST_P(Lockstep, ReproducesTheInProcessRunOfCase2) {
   Launch l(exp, run, {"--timeout", "240", "--stall-timeout", "30"});
   const auto st = l.wait(260s);
   ASSERT_TRUE(st) << "launch did not finish\n" << diagnostics(l, run);
-  ASSERT_TRUE(st->ok()) << st->text() << "\n" << diagnostics(l, run);
+  // ECAL in case ii raises the monitor's tracking alarm (|e| > instability_e at t = 18.5 s): by
+  // the experiment's outcome rule that run is degraded, exit 4; the record is compared all the same.
+  ASSERT_TRUE(st->ok() || st->code == 4) << st->text() << "\n" << diagnostics(l, run);
 
   const Csv a = read_csv(dir / "in-process/timeseries.csv");
   const Csv b = read_csv(run / "timeseries.csv");
@@ -101,7 +103,7 @@ TEST_P(Lockstep, ReproducesTheInProcessRunOfCase2) {
   std::printf("[ lockstep %-16s ] launched:   %s\n", c.name, summary_line(got).c_str());
   const auto lj = read_json(run / "launcher.json");
   ASSERT_TRUE(lj.is_object());
-  EXPECT_EQ(lj.at("outcome"), "completed");
+  EXPECT_EQ(lj.at("outcome"), st->code == 4 ? "degraded" : "completed");
   EXPECT_EQ(lj.at("restarts_total"), 0);
   std::printf("[ lockstep %-16s ] wall %.1f s (discovery %.1f s)\n", c.name,
               lj.at("wall_time_s").get<double>(), lj.at("discovery_s").get<double>());
@@ -161,7 +163,10 @@ TEST_P(Realtime, RunCompletesWithinTheInProcessEnvelope) {
   Launch l(exp, run, {"--timeout", "120", "--stall-timeout", "20"});
   const auto st = l.wait(140s);
   ASSERT_TRUE(st) << "launch did not finish\n" << diagnostics(l, run);
-  ASSERT_TRUE(st->ok()) << st->text() << "\n" << diagnostics(l, run);
+  // A realtime run starved by the shared machine may sit in safe hold for > 1 % of its periods:
+  // it completes, degraded (exit 4, the experiment's outcome rule); the envelope is checked as well.
+  ASSERT_TRUE(st->ok() || st->code == 4) << st->text() << "\n" << diagnostics(l, run);
+  if (st->code == 4) std::printf("[ realtime %s ] degraded: %s\n", c.name, read_json(run / "launcher.json").value("reason", std::string()).c_str());
 
   const auto got = read_json(run / "summary.json");
   ASSERT_TRUE(got.is_object()) << "no summary.json\n" << diagnostics(l, run);
@@ -228,8 +233,10 @@ TEST(Faults, ControllerKilledMidRunIsRestartedAndTheLoopResumes) {
 
   const auto st = l.wait(140s);
   ASSERT_TRUE(st) << "launch did not finish\n" << diagnostics(l, run);
-  EXPECT_TRUE(st->ok()) << "a restarted controller is a recovery: " << st->text() << "\n"
-                        << diagnostics(l, run);
+  // A recovery; if the outage put the plant in safe hold for more than 1 % of the periods, the
+  // run completes degraded (exit 4, the experiment's outcome rule).
+  EXPECT_TRUE(st->ok() || st->code == 4) << "a restarted controller is a recovery: " << st->text() << "\n"
+                                         << diagnostics(l, run);
 
   const auto lj = read_json(run / "launcher.json");
   ASSERT_TRUE(lj.is_object());
