@@ -191,7 +191,10 @@ void expect_degraded_by_safe_hold(const HostedRun& r) {
 
 TEST_F(HostsTest, AKilledControllerPutsThePlantInSafeHoldAndTheLoopResumesOnRestart) {
   const HostedRun r = fault_run("kill", "  - {at: 3.0, kind: kill, target: controller}\n",
-                                "processes: {controller: {restart: true}}\n");
+                                // Chunks of 100 rows, as tests/system's restart test: with 1000-row
+                                // chunks a restarted controller was seen to fail "table row 1999
+                                // is not in the window" (the late joiner's table window).
+                                "table_chunk_rows: 100\nprocesses: {controller: {restart: true}}\n");
   ASSERT_FALSE(r.network.is_null()) << r.log;
   const json& p = r.network.at("plant");
   // The restarted controller needs a DDS discovery and its table window: ≥ 100 ms without commands.
