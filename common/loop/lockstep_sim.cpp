@@ -16,48 +16,53 @@ namespace dcalnet::loop {
 
 namespace {
 
-/// The plant's counters under the names the plant service puts in its heartbeat detail (the
-/// monitor's network.json reads them from there).
-nlohmann::json plant_counters(const PlantCore& core, std::uint64_t done, std::uint64_t steps,
-                              const char* diverged) {
+/// The plant's final counters as the plant service publishes them (ServiceStats; the monitor's
+/// network.json reads them from there).
+dds::ServiceStatsMsg plant_stats(const PlantCore& core, std::uint64_t done, std::uint64_t steps,
+                                 const char* diverged) {
   const auto& a = core.arbiter().counters();
-  return {{"steps_done", done},
-          {"steps_planned", steps},
-          {"mode", "lockstep"},
-          {"applied_commands", a.steps_command},
-          {"hold_steps", a.steps_hold},
-          {"safe_hold_steps", a.steps_safe_hold},
-          {"safe_hold_episodes", a.safe_hold_episodes},
-          {"longest_outage_steps", a.longest_outage},
-          {"saturated_steps", core.plant().saturated_steps()},
-          {"empty_answers", a.empty},
-          {"rejected",
-           {{"total", a.rejected()},
-            {"non_finite", a.rejected_nonfinite},
-            {"stale", a.rejected_stale},
-            {"older", a.rejected_older},
-            {"bad_size", a.rejected_size},
-            {"overflow", a.rejected_overflow}}},
-          {"superseded", a.superseded},
-          {"commands_lost_emulated", core.commands_lost()},
-          {"lockstep_timeouts", core.timeouts()},
-          {"diverged", diverged ? nlohmann::json(diverged) : nlohmann::json(nullptr)}};
+  dds::ServiceStatsMsg m;
+  m.service = "plant";
+  m.final_sample = true;
+  auto& p = m.plant.emplace();
+  p.steps_done = done;
+  p.steps_planned = steps;
+  p.mode = "lockstep";
+  p.applied_commands = a.steps_command;
+  p.hold_steps = a.steps_hold;
+  p.safe_hold_steps = a.steps_safe_hold;
+  p.safe_hold_episodes = a.safe_hold_episodes;
+  p.longest_outage_steps = a.longest_outage;
+  p.saturated_steps = core.plant().saturated_steps();
+  p.empty_answers = a.empty;
+  p.rejected.total = a.rejected();
+  p.rejected.non_finite = a.rejected_nonfinite;
+  p.rejected.stale = a.rejected_stale;
+  p.rejected.older = a.rejected_older;
+  p.rejected.bad_size = a.rejected_size;
+  p.rejected.overflow = a.rejected_overflow;
+  p.rejected.future = a.rejected_future;
+  p.rejected.seq_jump = a.rejected_seq_jump;
+  p.superseded = a.superseded;
+  p.commands_lost_emulated = core.commands_lost();
+  p.lockstep_timeouts = core.timeouts();
+  p.diverged = diverged ? diverged : "";
+  return m;
 }
 
-nlohmann::json controller_counters(const ControllerCore& c) {
+dds::ServiceStatsMsg controller_stats(const ControllerCore& c) {
   const auto& k = c.counters();
-  return {{"answered", k.states_answered}, {"dropped", k.states_dropped},
-          {"skipped", k.states_skipped},   {"ignored", k.states_ignored},
-          {"invalid", k.states_invalid},   {"missing_rows", k.missing_rows},
-          {"deadline_misses", 0},          {"dds_deadline_missed", 0}};
-}
-
-dds::HeartbeatMsg beat(const char* service, const nlohmann::json& counters) {
-  dds::HeartbeatMsg h;
-  h.service = service;
-  h.state = dds::ServiceState::Stopped;
-  h.detail = counters.dump();
-  return h;
+  dds::ServiceStatsMsg m;
+  m.service = "controller";
+  m.final_sample = true;
+  auto& s = m.controller.emplace();
+  s.answered = k.states_answered;
+  s.dropped = k.states_dropped;
+  s.skipped = k.states_skipped;
+  s.ignored = k.states_ignored;
+  s.invalid = k.states_invalid;
+  s.missing_rows = k.missing_rows;
+  return m;
 }
 
 }  // namespace
@@ -174,8 +179,8 @@ LockstepSimResult run_lockstep(const experiment::Experiment& e, const LockstepSi
   LockstepSimResult r;
   r.steps_planned = static_cast<long>(steps);
   r.steps_done = static_cast<long>(done);
-  mon.on_heartbeat(beat("plant", plant_counters(plant, done, steps, diverged)), 0.0);
-  mon.on_heartbeat(beat("controller", controller_counters(ctl)), 0.0);
+  mon.on_stats(plant_stats(plant, done, steps, diverged));
+  mon.on_stats(controller_stats(ctl));
   const bool ran_all = done == steps && !cancelled;
   std::string reason = cancelled ? "cancelled" : ran_all ? "" : "plant ended early";
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

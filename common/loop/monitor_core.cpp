@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "analysis/metrics.hpp"
+#include "dds/json.hpp"
 #include "model/scara_model.hpp"
 
 namespace dcalnet::loop {
@@ -171,11 +172,6 @@ nlohmann::json link_json(const dds::LinkStatsMsg& l) {
           {"latency_p50_us", l.latency_p50_us}, {"latency_p90_us", l.latency_p90_us},
           {"latency_p99_us", l.latency_p99_us}, {"latency_max_us", l.latency_max_us}};
 }
-std::uint64_t json_u64(const nlohmann::json& j, const char* key) {
-  if (!j.is_object()) return 0;
-  const auto it = j.find(key);
-  return it != j.end() && it->is_number_unsigned() ? it->get<std::uint64_t>() : 0;
-}
 }  // namespace
 
 MonitorCore::MonitorCore(const MonitorConfig& cfg)
@@ -332,12 +328,12 @@ void MonitorCore::on_heartbeat(const dds::HeartbeatMsg& m, double wall_s) {
   }
   v.state = m.state;
   v.detail = m.detail;
-  if (!m.detail.empty() && m.detail.front() == '{') {
-    auto j = nlohmann::json::parse(m.detail, nullptr, /*allow_exceptions=*/false);
-    if (j.is_object()) v.counters = std::move(j);
-  }
-  if (m.service == "controller") {
-    const auto misses = json_u64(v.counters, "deadline_misses") + json_u64(v.counters, "dds_deadline_missed");
+}
+
+void MonitorCore::on_stats(const dds::ServiceStatsMsg& m) {
+  stats_[m.service] = m;
+  if (m.controller) {
+    const auto misses = m.controller->deadline_misses + m.controller->dds_deadline_missed;
     if (misses >= cfg_.thresholds.deadline_misses && cfg_.thresholds.deadline_misses > 0)
       raise(kAlarmDeadline, status_.t, "controller: " + std::to_string(misses) + " state deadline misses");
   }
@@ -355,26 +351,42 @@ void MonitorCore::check_heartbeats(double wall_s) {
   }
 }
 
-const nlohmann::json* MonitorCore::counters_of(const std::string& service) const {
-  const auto it = services_.find(service);
-  return it == services_.end() || !it->second.counters.is_object() ? nullptr : &it->second.counters;
+const dds::ServiceStatsMsg* MonitorCore::stats_of(const std::string& service) const {
+  const auto it = stats_.find(service);
+  return it == stats_.end() ? nullptr : &it->second;
 }
 
 std::optional<std::uint64_t> MonitorCore::plant_steps_done() const {
-  const auto* c = counters_of("plant");
-  if (!c || !c->contains("steps_done")) return std::nullopt;
-  return (*c)["steps_done"].get<std::uint64_t>();
+  const auto* s = stats_of("plant");
+  if (!s || !s->final_sample || !s->plant) return std::nullopt;
+  return s->plant->steps_done;
+}
+
+dds::MonitorStats MonitorCore::monitor_stats() const {
+  const auto& a = aligner_.counters();
+  dds::MonitorStats m;
+  m.rows = a.rows;
+  m.estimates = estimates_;
+  m.estimate_carried = a.estimate_carried;
+  m.truth_missing = a.truth_missing;
+  m.applied_missing = a.applied_missing;
+  m.late_samples = a.late;
+  m.duplicates = a.duplicates;
+  m.forced_rows = a.forced;
+  m.alarms = alarms_;
+  return m;
 }
 
 nlohmann::json MonitorCore::network_json() const {
   using nlohmann::json;
   json links = json::object();
   for (const auto& [name, l] : links_) links[name] = link_json(l);
-  const json* plant = counters_of("plant");
-  const json* ctl = counters_of("controller");
-  const json empty = json::object();
-  const json& p = plant ? *plant : empty;
-  const json& c = ctl ? *ctl : empty;
+  // The services' last counters (ServiceStats sections); absent ones count as zero.
+  const auto* ps = stats_of("plant");
+  const auto* cs = stats_of("controller");
+  const bool have_p = ps && ps->plant, have_c = cs && cs->controller;
+  const dds::PlantStats p = have_p ? *ps->plant : dds::PlantStats{};
+  const dds::ControllerStats c = have_c ? *cs->controller : dds::ControllerStats{};
   json loop = json::object();
   if (const auto it = links_.find("loop"); it != links_.end())
     loop = {{"p50", it->second.latency_p50_us}, {"p90", it->second.latency_p90_us},
@@ -394,21 +406,19 @@ nlohmann::json MonitorCore::network_json() const {
       {"links", links},
       {"loop_latency_us", loop},
       {"commands",
-       {{"lost", json_u64(p, "loop_lost")},
-        {"late", json_u64(p, "loop_late")},
-        {"rejected", p.contains("rejected") ? p["rejected"] : json(nullptr)},
-        {"lost_emulated", json_u64(p, "commands_lost_emulated")},
-        {"lockstep_timeouts", json_u64(p, "lockstep_timeouts")},
-        {"empty_answers", json_u64(p, "empty_answers")}}},
-      {"deadline_misses",
-       {{"controller", json_u64(c, "deadline_misses")}, {"dds", json_u64(c, "dds_deadline_missed")}}},
+       {{"lost", p.loop_lost},
+        {"late", p.loop_late},
+        {"rejected", have_p ? json(p.rejected) : json(nullptr)},
+        {"lost_emulated", p.commands_lost_emulated},
+        {"lockstep_timeouts", p.lockstep_timeouts},
+        {"empty_answers", p.empty_answers}}},
+      {"deadline_misses", {{"controller", c.deadline_misses}, {"dds", c.dds_deadline_missed}}},
       {"safe_hold",
-       {{"periods", safe_hold_rows_}, {"episodes", safe_hold_episodes_},
-        {"plant_periods", json_u64(p, "safe_hold_steps")}}},
+       {{"periods", safe_hold_rows_}, {"episodes", safe_hold_episodes_}, {"plant_periods", p.safe_hold_steps}}},
       {"hold_periods", hold_rows_},
       {"applied_commands", cmd_rows_},
-      {"controller", ctl ? *ctl : json(nullptr)},
-      {"plant", plant ? *plant : json(nullptr)},
+      {"controller", have_c ? json(c) : json(nullptr)},
+      {"plant", have_p ? json(p) : json(nullptr)},
       {"heartbeats", hb},
       {"monitor",
        {{"rows", a.rows}, {"estimates", estimates_}, {"estimate_carried", a.estimate_carried},

@@ -134,8 +134,11 @@ class MonitorCore {
   void on_estimate(const dds::ParamEstimateMsg& m);
   void on_applied(const dds::TorqueCommandMsg& m) { aligner_.add_applied(m); }
   void on_link_stats(const dds::LinkStatsMsg& m);
-  /// `wall_s`: the monitor's clock (seconds since it started).
+  /// `wall_s`: the monitor's clock (seconds since it started). Liveness only: the counters come
+  /// with on_stats.
   void on_heartbeat(const dds::HeartbeatMsg& m, double wall_s);
+  /// A service's counters (dcalnet/service_stats): the newest per service is kept.
+  void on_stats(const dds::ServiceStatsMsg& m);
   /// Heartbeat gaps of services that stopped beating (call about every 100 ms).
   void check_heartbeats(double wall_s);
 
@@ -149,10 +152,12 @@ class MonitorCore {
   const dds::AdaptationStatusMsg& status() const { return status_; }
   std::uint32_t alarms() const { return alarms_; }
 
-  /// The plant's last counters (heartbeat detail JSON), if any.
-  const nlohmann::json* counters_of(const std::string& service) const;
-  /// steps_done the plant reported in its last counters, if it said.
+  /// The newest ServiceStats of `service`, if any.
+  const dds::ServiceStatsMsg* stats_of(const std::string& service) const;
+  /// steps_done of the plant's final counters (ServiceStats.final_sample), once they came.
   std::optional<std::uint64_t> plant_steps_done() const;
+  /// The monitor's own section of ServiceStats (its aligner's counters, alarms).
+  dds::MonitorStats monitor_stats() const;
   std::uint64_t rows() const { return aligner_.counters().rows; }
   std::uint64_t next_seq() const { return aligner_.next_seq(); }
   /// One past the newest seq any sample named: what process(true, horizon()) can still write.
@@ -197,9 +202,9 @@ class MonitorCore {
     std::uint64_t beats = 0, gaps = 0, restarts = 0, failed = 0;
     bool in_gap = false;
     std::string detail;
-    nlohmann::json counters;  ///< last detail that parsed as a JSON object
   };
   std::map<std::string, ServiceView> services_;
+  std::map<std::string, dds::ServiceStatsMsg> stats_;
   nlohmann::json summary_;
   bool finished_ = false;
 };

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "dds/json.hpp"
+
 namespace dcalnet::loop {
 namespace {
 template <class V>
@@ -62,6 +64,18 @@ std::string TelemetryView::status_line() const {
   } else {
     line += "  loop -";
   }
+  if (plant_) {
+    std::snprintf(buf, sizeof buf, "  hold/safe=%llu/%llu  rejected=%llu",
+                  static_cast<unsigned long long>(plant_->hold_steps),
+                  static_cast<unsigned long long>(plant_->safe_hold_steps),
+                  static_cast<unsigned long long>(plant_->rejected.total));
+    line += buf;
+  }
+  if (controller_) {
+    std::snprintf(buf, sizeof buf, "  misses=%llu",
+                  static_cast<unsigned long long>(controller_->deadline_misses + controller_->dds_deadline_missed));
+    line += buf;
+  }
   if (!states_.empty()) {
     line += "  [";
     bool first = true;
@@ -102,7 +116,13 @@ nlohmann::json to_json(const dds::LinkStatsMsg& m) {
 }
 nlohmann::json to_json(const dds::HeartbeatMsg& m) {
   return {{"topic", "heartbeat"}, {"service", m.service}, {"pid", m.pid}, {"state", to_string(m.state)},
-          {"t", m.t}, {"counter", m.counter}, {"detail", m.detail}};
+          {"t", m.t}, {"counter", m.counter}, {"detail", m.detail},
+          {"experiment_id", m.experiment_id}, {"experiment", m.experiment}};
+}
+nlohmann::json to_json(const dds::ServiceStatsMsg& m) {
+  nlohmann::json j = m;  // the generated JSON (dds/json.hpp)
+  j["topic"] = "service_stats";
+  return j;
 }
 
 }  // namespace dcalnet::loop

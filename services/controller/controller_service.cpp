@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <limits>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
@@ -208,8 +207,10 @@ void ControllerService::on_state(const dds::JointStateMsg& st) {
     // Virtual time: the state waits for its row (the plant waits for the answer). The heartbeat
     // names the row now, so the planner writes it without waiting for the next beat.
     pending_ = st;
+    progress_row_ = st.seq;
     node_.set_time(static_cast<double>(st.seq) * e_.scenario.control_period);
-    node_.set_detail(node_.detail(), true);
+    auto stats = stats_msg();
+    node_.publish_stats(stats);
     return;
   }
   if (!lockstep_) {
@@ -254,6 +255,7 @@ void ControllerService::answer(const dds::JointStateMsg& st) {
   }
   active_ = true;
   last_arrival_ns_ = dds::steady_now_ns();
+  progress_row_ = st.seq;
   send_command();  // the command first: the estimate is telemetry, off the loop's critical path
   est_out_->post(est_);
   node_.set_time(st.plant_time);
@@ -317,29 +319,41 @@ Lifecycle::Update ControllerService::on_update() {
   return Update::Continue;
 }
 
-std::string ControllerService::counters_json() const {
+dds::ServiceStatsMsg ControllerService::stats_msg() const {
   const auto& k = core_->counters();
-  nlohmann::json j = {{"answered", k.states_answered},     {"dropped", k.states_dropped},
-                      {"skipped", k.states_skipped},       {"ignored", k.states_ignored},
-                      {"invalid", k.states_invalid},       {"missing_rows", k.missing_rows},
-                      {"deadline_misses", k.deadline_misses},
-                      {"dds_deadline_missed", dds_deadline_missed_},
-                      {"hold_periods", k.hold_periods},    {"damping_periods", k.damping_periods},
-                      {"silences", k.silences},            {"network_lost", network_lost_},
-                      {"warmup_states", k.warmup_states},  {"inbox_dropped", inbox_.dropped()},
-                      {"telemetry_backpressure", est_out_->blocked()}, {"rows_missing", rows_missing_},
-                      {"foreign_states", foreign_},
-                      {"table_gaps", window_.gaps()}, {"table_window_rows", window_.capacity()}};
-  j["last_seq"] = core_->last_seq() ? nlohmann::json(*core_->last_seq()) : nlohmann::json(nullptr);
-  j["resumed_from"] = core_->resumed_from_seq() ? nlohmann::json(*core_->resumed_from_seq()) : nlohmann::json(nullptr);
-  return j.dump();
+  dds::ServiceStatsMsg m;
+  auto& c = m.controller.emplace();
+  c.answered = k.states_answered;
+  c.dropped = k.states_dropped;
+  c.skipped = k.states_skipped;
+  c.ignored = k.states_ignored;
+  c.invalid = k.states_invalid;
+  c.missing_rows = k.missing_rows;
+  c.deadline_misses = k.deadline_misses;
+  c.dds_deadline_missed = dds_deadline_missed_;
+  c.hold_periods = k.hold_periods;
+  c.damping_periods = k.damping_periods;
+  c.silences = k.silences;
+  c.network_lost = network_lost_;
+  c.warmup_states = k.warmup_states;
+  c.inbox_dropped = inbox_.dropped();
+  c.telemetry_backpressure = est_out_ ? est_out_->blocked() : 0;
+  c.rows_missing = rows_missing_;
+  c.foreign_states = foreign_;
+  c.table_gaps = window_.gaps();
+  c.table_window_rows = window_.capacity();
+  c.progress_row = progress_row_;
+  c.last_seq = core_->last_seq();
+  c.resumed_from = core_->resumed_from_seq();
+  return m;
 }
 
 void ControllerService::publish_stats_locked() {
   auto ls = lockstep_ ? dds::make_link_stats("", lockstep_stats_) : states_->link_stats();
   ls.link = to_string(LinkRole::State);
   stats_writer_->write(ls);
-  node_.set_detail(counters_json(), true);
+  auto stats = stats_msg();
+  node_.publish_stats(stats);
 }
 
 void ControllerService::publish_stats() {
@@ -358,7 +372,7 @@ std::string ControllerService::on_deactivate(bool /*finished*/) {
   spdlog::info("stopped: {} answered, {} dropped (empty answers), {} skipped, {} deadline misses, "
                "{} hold + {} damping periods", c.states_answered, c.states_dropped, c.states_skipped,
                c.deadline_misses, c.hold_periods, c.damping_periods);
-  return counters_json();
+  return std::to_string(c.states_answered) + " states answered";
 }
 
 void ControllerService::on_shutdown() {

@@ -9,7 +9,8 @@
 //                                 real size, released as the run moves on: loop/table_stream.hpp).
 //                                 Ready once it holds 2 chunks and 2 s of rows (or the table) from
 //                                 its first row. A lockstep state whose row has not arrived waits for it (the
-//                                 controller's heartbeat then names that row: the planner's cue);
+//                                 controller's ServiceStats then names that row at once in
+//                                 progress_row: the planner's cue);
 //                                 in realtime the nearest row is used and counted (missing_rows).
 //     in  dcalnet/joint_state     JointStateMsg     QoS `control_state` (deadline 5 ms), 1 kHz;
 //                                 the experiment's state link is emulated here (realtime: delays,
@@ -29,8 +30,11 @@
 //                                 resumes from it (else Θ̂(0)).
 //     out dcalnet/link_stats      LinkStatsMsg      QoS `telemetry`, link "state", every second
 //                                 and after the last state.
-//     out dcalnet/heartbeat (ServiceNode); t = plant time of the last state answered (the
-//                                 planner's measure of progress); detail = counters as JSON.
+//     out dcalnet/heartbeat (ServiceNode); t = plant time of the last state answered.
+//     out dcalnet/service_stats (ServiceNode) QoS `status`: the `controller` section (answered,
+//                                 dropped, deadline misses, ...; progress_row = the planner's
+//                                 measure of progress), every second, when a lockstep state
+//                                 waits for its row, after the last state and after the stop.
 //   parameters: experiment law, scenario gains/Θ̂(0)/control_period, controller policy
 //     (hold_periods, damping, state_deadline_s: see controller_core.hpp), links.state, seed.
 // Loop path (--loop-path): `callback` (default) answers each state in the reader's callback —
@@ -93,7 +97,7 @@ class ControllerService final : public Lifecycle {
   void publish_stats_locked();
   void on_chunk(const dds::TableChunkMsg& c);   ///< with m_ held
   void fill_row(std::uint64_t k, TableRow& row); ///< the core's row source, with m_ held
-  std::string counters_json() const;
+  dds::ServiceStatsMsg stats_msg() const;      ///< with m_ held: the controller's section
   bool plant_matched() const;
 
   ServiceNode& node_;
@@ -115,6 +119,7 @@ class ControllerService final : public Lifecycle {
   std::string table_problem_;
   std::optional<dds::JointStateMsg> pending_;  ///< lockstep: a state waiting for its row
   std::uint64_t rows_missing_ = 0;             ///< realtime: states answered with a nearby row
+  std::uint64_t progress_row_ = 0;             ///< the row answered last or waited for (planner's cue)
   std::optional<dds::ParamEstimateMsg> latest_;
 
   std::unique_ptr<dds::Reader<dds::TableChunkMsg>> table_reader_;

@@ -73,10 +73,9 @@ int run(const Options& o) {
       else if (t == "dcalnet/heartbeat") {
         const auto hb = j.get<dds::HeartbeatMsg>();
         core.on_heartbeat(hb, wall);
-        if (hb.service == "plant" && hb.state == dds::ServiceState::Stopped && hb.detail == "done" && !plant_done) {
-          plant_done = true;
-          if (const auto d = core.plant_steps_done()) target = *d;
-        }
+        if (hb.service == "plant" && hb.state == dds::ServiceState::Stopped && hb.detail == "done") plant_done = true;
+      } else if (t == "dcalnet/service_stats") {
+        core.on_stats(j.get<dds::ServiceStatsMsg>());
       } else {
         return true;
       }
@@ -93,6 +92,7 @@ int run(const Options& o) {
     return true;
   };
   const mcap::ReadResult r = mcap::read_file(o.file, h);
+  if (const auto d = core.plant_steps_done()) target = *d;  // the plant's final counters
   core.process(true, plant_done ? target : core.horizon());
   const bool complete = r.complete() && plant_done && core.next_seq() >= target && target == static_cast<std::uint64_t>(e.scenario.steps());
   core.finish(complete, r.complete() ? (plant_done ? "" : "the recording ends before the plant finished") : "recording truncated or corrupt",

@@ -19,6 +19,7 @@
 #include <spdlog/spdlog.h>
 #include <thread>
 
+#include "dds/json.hpp"
 #include "dds/participant.hpp"
 #include "dds/qos.hpp"
 #include "dds/transport.hpp"
@@ -86,7 +87,7 @@ struct ServiceView {
   dds::ServiceState state = dds::ServiceState::Starting;
   double t = 0.0;
   std::string detail;
-  std::string counters;  ///< the last detail that was a JSON object (a service's run counters)
+  json stats;            ///< its last ServiceStats (JSON of the typed sample), null if none yet
   std::uint64_t beats = 0;
   json realtime;         ///< scheduling and memory seen in /proc once it ran (observed_realtime)
 };
@@ -188,6 +189,7 @@ class Run {
   Supervisor sup_;
   std::unique_ptr<dds::Participant> tele_, ctrl_;
   std::unique_ptr<dds::Reader<dds::HeartbeatMsg>> hb_reader_;
+  std::unique_ptr<dds::Reader<dds::ServiceStatsMsg>> stats_reader_;
   std::unique_ptr<dds::Reader<dds::AdaptationStatusMsg>> status_reader_;
   std::unique_ptr<dds::Writer<dds::ExperimentControlMsg>> control_writer_;
 
@@ -242,6 +244,8 @@ void Run::open_dds() {
   ctrl_ = dds::Participant::create(*backend, e_.control_domain, transport);
   hb_reader_ = tele_->create_reader<dds::HeartbeatMsg>(
       "dcalnet/heartbeat", dds::load_qos_profile(e_.qos_file, "heartbeat"));
+  stats_reader_ = tele_->create_reader(
+      dds::topics::service_stats, dds::load_qos_profile(e_.qos_file, std::string(dds::topics::service_stats.qos_profile)));
   status_reader_ = tele_->create_reader<dds::AdaptationStatusMsg>(
       "dcalnet/adaptation_status", dds::load_qos_profile(e_.qos_file, "status"));
   control_writer_ = ctrl_->create_writer<dds::ExperimentControlMsg>(
@@ -251,6 +255,7 @@ void Run::open_dds() {
 void Run::close_dds() {
   control_writer_.reset();
   status_reader_.reset();
+  stats_reader_.reset();
   hb_reader_.reset();
   ctrl_.reset();
   tele_.reset();
@@ -297,7 +302,6 @@ void Run::drain_dds() {
     v.state = hb.state;
     v.t = hb.t;
     v.detail = hb.detail;
-    if (!hb.detail.empty() && hb.detail.front() == '{') v.counters = hb.detail;
     ++v.beats;
     if (changed) {
       spdlog::debug("launch: {} (pid {}) {}{}", hb.service, hb.pid, state_name(hb.state),
@@ -332,6 +336,10 @@ void Run::drain_dds() {
       }
     }
   }
+  // The services' counters (launcher.json processes[].stats): our children's only.
+  dds::ServiceStatsMsg ss;
+  while (stats_reader_ && stats_reader_->take(ss))
+    if (ss.pid == sup_.pid(ss.service) && ss.experiment_id == e_.robot_id) views_[ss.service].stats = ss;
   dds::AdaptationStatusMsg st;
   while (status_reader_ && status_reader_->take(st)) {
     alarms_ |= st.alarms;
@@ -771,14 +779,8 @@ void Run::write_launcher_json(int exit_code) {
     const auto v = views_.find(r.name);
     json last = nullptr;
     if (v != views_.end() && v->second.seen)
-    {
-      json counters = nullptr;
-      if (!v->second.counters.empty())
-        counters = json::parse(v->second.counters, nullptr, /*allow_exceptions=*/false);
-      if (counters.is_discarded()) counters = v->second.counters;
       last = {{"state", std::string(state_name(v->second.state))}, {"t", v->second.t},
-              {"detail", v->second.detail}, {"beats", v->second.beats}, {"counters", counters}};
-    }
+              {"detail", v->second.detail}, {"beats", v->second.beats}};
     const json realtime = {{"observed", v != views_.end() ? v->second.realtime : json(nullptr)}};
     procs.push_back({{"name", r.name}, {"backend", p ? p->backend : ""},
                      {"command", spec_of(*p).spawn.argv}, {"log", "logs/" + r.name + ".log"},
@@ -786,7 +788,8 @@ void Run::write_launcher_json(int exit_code) {
                      {"restarts", r.restarts()}, {"failed", r.failed()},
                      {"peak_rss_mb", peak_kb >= 0 ? json(static_cast<double>(peak_kb) / 1024.0) : json(nullptr)},
                      {"realtime", realtime}, {"runs", runs},
-                     {"last_heartbeat", last}});
+                     {"last_heartbeat", last},
+                     {"stats", v != views_.end() ? v->second.stats : json(nullptr)}});
   }
   const double wall = seconds_since(t0_);
   json j = {

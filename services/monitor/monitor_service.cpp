@@ -26,6 +26,7 @@ void MonitorService::on_configure() {
   applied_r_ = tele.create_reader<dds::TorqueCommandMsg>("dcalnet/applied_torque", node_.qos("truth"));
   links_r_ = tele.create_reader<dds::LinkStatsMsg>("dcalnet/link_stats", node_.qos("telemetry"));
   hb_r_ = tele.create_reader<dds::HeartbeatMsg>("dcalnet/heartbeat", node_.qos("heartbeat"));
+  stats_r_ = tele.create_reader(dds::topics::service_stats, node_.qos(dds::topics::service_stats));
   status_w_ = tele.create_writer<dds::AdaptationStatusMsg>("dcalnet/adaptation_status", node_.qos("status"));
   latest_w_ = tele.create_writer<dds::ParamEstimateMsg>("dcalnet/param_estimate_latest", node_.qos("status"));
   truth_r_->on_event([this](const dds::Event& ev) {
@@ -37,16 +38,27 @@ void MonitorService::on_configure() {
   applied_r_->on_data([this](const dds::TorqueCommandMsg& m) { applied_.push(m); });
   links_r_->on_data([this](const dds::LinkStatsMsg& m) { links_.push(m); });
   hb_r_->on_data([this](const dds::HeartbeatMsg& m) { beats_.push(m); });
+  stats_r_->on_data([this](const dds::ServiceStatsMsg& m) {
+    if (m.experiment_id == e_.robot_id) stats_.push(m);  // another experiment's are not this run's
+  });
   node_.set_detail("recording into " + out_.string());
 }
 
 void MonitorService::drain() {
+  while (stats_.pop(sm_)) core_->on_stats(sm_);
   while (beats_.pop(hm_)) {
     core_->on_heartbeat(hm_, wall());
-    if (hm_.service == "plant" && hm_.state == dds::ServiceState::Stopped && hm_.detail == "done" && !plant_done_) {
-      plant_done_ = true;
+    if (hm_.service == "plant" && hm_.state == dds::ServiceState::Stopped && hm_.detail == "done" && !done_beat_) {
+      done_beat_ = true;
       plant_done_at_ = wall();
-      if (const auto d = core_->plant_steps_done()) target_ = *d;
+    }
+  }
+  // Done once both came — the heartbeat and the final counters travel on two topics, in no
+  // promised order; the counters say up to which step to record.
+  if (done_beat_ && !plant_done_) {
+    if (const auto d = core_->plant_steps_done()) {
+      plant_done_ = true;
+      target_ = *d;
       spdlog::info("plant done after {} steps; recording the rest", target_);
     }
   }
@@ -83,8 +95,9 @@ Lifecycle::Update MonitorService::on_update() {
     complete_ = true;
     return Update::Finished;
   }
-  if (plant_done_ && wall() - plant_done_at_ > 3.0) {
-    reason_ = "rows missing after the plant finished";
+  if (done_beat_ && wall() - plant_done_at_ > 3.0) {
+    if (!plant_done_) spdlog::warn("no final counters from the plant 3 s after its \"done\"; recording up to step {}", target_);
+    reason_ = plant_done_ ? "rows missing after the plant finished" : "the plant's final counters never came";
     spdlog::warn("{}: recorded {} of {}; writing what there is", reason_, core_->next_seq(), target_);
     core_->process(true, target_);
     complete_ = core_->next_seq() >= target_;
@@ -110,9 +123,7 @@ std::string MonitorService::on_deactivate(bool finished) {
       {"mode", experiment::to_string(e_.mode)},
       {"experiment", e_.name},
       {"steps_planned", steps},
-      {"plant_steps_done", plant_done_ ? nlohmann::json(target_)
-                           : core_->plant_steps_done() ? nlohmann::json(*core_->plant_steps_done())
-                                                       : nlohmann::json(nullptr)},
+      {"plant_steps_done", plant_done_ ? nlohmann::json(target_) : nlohmann::json(nullptr)},
       {"plant_done", plant_done_},
       {"table_id", table_id_for(e_.scenario)},
       {"sample_lost_events", lost_events_.load()},
@@ -126,6 +137,14 @@ std::string MonitorService::on_deactivate(bool finished) {
   return "done";
 }
 
+void MonitorService::publish_stats() {
+  dds::ServiceStatsMsg m;
+  m.monitor = core_->monitor_stats();
+  m.monitor->mailbox_dropped = truths_.dropped() + estimates_.dropped() + applied_.dropped() + stats_.dropped();
+  m.monitor->sample_lost_events = lost_events_.load();
+  node_.publish_stats(m);
+}
+
 void MonitorService::on_shutdown() {
   // Readers first: no listener may run while the queues go away.
   truth_r_.reset();
@@ -133,6 +152,7 @@ void MonitorService::on_shutdown() {
   applied_r_.reset();
   links_r_.reset();
   hb_r_.reset();
+  stats_r_.reset();
   status_w_.reset();
   latest_w_.reset();
 }

@@ -11,23 +11,28 @@
 //         500 samples, so a 1000-deep writer history never overwrites an undelivered sample;
 //         in realtime the depth is 1 s. Any gap is still counted (network.json "monitor").
 //     in  dcalnet/link_stats       LinkStatsMsg         QoS `telemetry` (the latest per link)
-//     in  dcalnet/heartbeat        HeartbeatMsg         QoS `heartbeat`: states, gaps, restarts,
-//                                                       and the services' counters (JSON detail)
+//     in  dcalnet/heartbeat        HeartbeatMsg         QoS `heartbeat`: states, gaps, restarts
+//     in  dcalnet/service_stats    ServiceStatsMsg      QoS `status`: the services' counters (into
+//                                                       network.json); the plant's final ones say
+//                                                       how many steps it did (this experiment's only)
 //     out dcalnet/adaptation_status AdaptationStatusMsg QoS `status`, every 100 rows (0.1 s of plant
 //                                                       time) and on each new alarm
 //     out dcalnet/param_estimate_latest ParamEstimateMsg QoS `status` (transient-local): every 10th
 //                                                       estimate and the last — where a restarted
 //                                                       controller resumes Θ̂
 //     out dcalnet/heartbeat (ServiceNode)
+//     out dcalnet/service_stats (ServiceNode): the `monitor` section (rows, estimates, carried /
+//                                                       missing / late samples, alarms) every second
+//                                                       and after the stop
 //   control domain: in dcalnet/experiment_control (ServiceNode)
 //   parameters: scenario, law, monitor thresholds (monitor_core.hpp), --out (the run folder).
 // Writes into --out: timeseries.csv, analysis.csv, summary.json, scenario.yaml (sim::Recorder,
 // the layout of `dcalnet sim`) and network.json. The CSVs are written as the rows come (as
 // .partial until the end) and flushed every 0.5 s, so a SIGKILLed monitor or launcher loses at
 // most the last second; memory does not grow with the run (no in-memory trace). Ready at once (the launcher starts it first)
-// and records from then on; finishes when the plant reports done and every row up to its last
-// step is recorded (or 3 s after, with what it has), or on Stop — then it writes what it has,
-// marked incomplete.
+// and records from then on; finishes when the plant reports done (heartbeat Stopped "done" and its
+// final ServiceStats: steps_done) and every row up to its last step is recorded (or 3 s after the
+// "done", with what it has), or on Stop — then it writes what it has, marked incomplete.
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -48,6 +53,7 @@ class MonitorService final : public Lifecycle {
   void on_configure() override;
   void on_ready_poll() override { watch(); }
   Update on_update() override;
+  void publish_stats() override;
   std::string on_deactivate(bool finished) override;
   void on_shutdown() override;
 
@@ -71,11 +77,13 @@ class MonitorService final : public Lifecycle {
   Mailbox<dds::TorqueCommandMsg> applied_{kQueue};
   Mailbox<dds::LinkStatsMsg> links_{256};
   Mailbox<dds::HeartbeatMsg> beats_{1024};
+  Mailbox<dds::ServiceStatsMsg> stats_{1024};
   std::unique_ptr<dds::Reader<dds::PlantTruthMsg>> truth_r_;
   std::unique_ptr<dds::Reader<dds::ParamEstimateMsg>> est_r_;
   std::unique_ptr<dds::Reader<dds::TorqueCommandMsg>> applied_r_;
   std::unique_ptr<dds::Reader<dds::LinkStatsMsg>> links_r_;
   std::unique_ptr<dds::Reader<dds::HeartbeatMsg>> hb_r_;
+  std::unique_ptr<dds::Reader<dds::ServiceStatsMsg>> stats_r_;
   std::unique_ptr<dds::Writer<dds::AdaptationStatusMsg>> status_w_;
   std::unique_ptr<dds::Writer<dds::ParamEstimateMsg>> latest_w_;
   std::atomic<std::uint64_t> lost_events_{0};  ///< DDS SampleLost on the truth reader
@@ -85,6 +93,8 @@ class MonitorService final : public Lifecycle {
   dds::TorqueCommandMsg am_;
   dds::LinkStatsMsg lm_;
   dds::HeartbeatMsg hm_;
+  dds::ServiceStatsMsg sm_;
+  bool done_beat_ = false;  ///< the plant's heartbeat said Stopped "done"
   bool plant_done_ = false, have_est_ = false, complete_ = false;
   double plant_done_at_ = 0.0, next_hb_check_ = 0.0, next_flush_ = 0.0;
   std::uint64_t est_count_ = 0;

@@ -1,10 +1,8 @@
 #include "planner/planner_service.hpp"
 
 #include <chrono>
-#include <cmath>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 namespace dcalnet::svc {
@@ -23,12 +21,12 @@ void PlannerService::on_configure() {
       spdlog::error("table: a reader has incompatible QoS ({})", ev.policy);
   });
   if (plan_.streamed()) {
-    const double period = e.scenario.control_period;
     // No lock here: this runs on the telemetry participant's receive thread.
-    hb_r_ = node_.telemetry().create_reader<dds::HeartbeatMsg>("dcalnet/heartbeat", node_.qos("heartbeat"));
-    hb_r_->on_data([this, period](const dds::HeartbeatMsg& m) {
-      if (m.service != "controller" || !(m.t >= 0.0) || !std::isfinite(m.t)) return;
-      const auto rows = static_cast<std::uint64_t>(std::llround(m.t / period)) + 1;
+    stats_r_ = node_.telemetry().create_reader(dds::topics::service_stats, node_.qos(dds::topics::service_stats));
+    const std::uint32_t robot = e.robot_id;
+    stats_r_->on_data([this, robot](const dds::ServiceStatsMsg& m) {
+      if (m.service != "controller" || !m.controller || m.experiment_id != robot) return;
+      const std::uint64_t rows = m.controller->progress_row + 1;  // rows up to the one it is at
       std::uint64_t cur = progress_.load(std::memory_order_relaxed);
       while (rows > cur && !progress_.compare_exchange_weak(cur, rows, std::memory_order_relaxed)) {
       }
@@ -60,22 +58,25 @@ Lifecycle::Update PlannerService::on_update() {
   return Update::Continue;
 }
 
-std::string PlannerService::counters_json() const {
-  return nlohmann::json{{"table_id", source_->table_id()},
-                        {"total_rows", plan_.total_rows},
-                        {"rows_written", std::min<std::uint64_t>(next_chunk_ * plan_.chunk_rows, plan_.total_rows)},
-                        {"chunks_written", next_chunk_},
-                        {"look_ahead_rows", plan_.look_ahead_rows()},
-                        {"controller_rows", progress_.load()}}
-      .dump();
+void PlannerService::publish_stats() {
+  dds::ServiceStatsMsg m;
+  auto& p = m.planner.emplace();
+  p.table_id = source_->table_id();
+  p.total_rows = plan_.total_rows;
+  p.rows_written = std::min<std::uint64_t>(next_chunk_ * plan_.chunk_rows, plan_.total_rows);
+  p.chunks_written = next_chunk_;
+  p.look_ahead_rows = plan_.look_ahead_rows();
+  p.controller_rows = progress_.load();
+  node_.publish_stats(m);
 }
 
-void PlannerService::publish_stats() { node_.set_detail(counters_json(), true); }
-
-std::string PlannerService::on_deactivate(bool /*finished*/) { return counters_json(); }
+std::string PlannerService::on_deactivate(bool /*finished*/) {
+  return std::to_string(std::min<std::uint64_t>(next_chunk_ * plan_.chunk_rows, plan_.total_rows)) + " of " +
+         std::to_string(plan_.total_rows) + " rows written";
+}
 
 void PlannerService::on_shutdown() {
-  hb_r_.reset();
+  stats_r_.reset();
   writer_.reset();
 }
 

@@ -13,10 +13,13 @@
 //                             every chunk before Ready (the whole table at once).
 //     in  dcalnet/experiment_control (ServiceNode)
 //   telemetry domain
-//     in  dcalnet/heartbeat   HeartbeatMsg   QoS `heartbeat`: the controller's t (the plant time of
-//                             the state it answered last, or of the row it waits for) is its progress.
+//     in  dcalnet/service_stats ServiceStatsMsg QoS `status`: the controller's section's
+//                             progress_row (the row of the state it answered last, or of the one
+//                             waiting for its row) is its progress; other experiments' ignored.
 //     out dcalnet/heartbeat (ServiceNode): Ready once the first window is written and a reader
-//                             matched; detail = counters as JSON while running.
+//                             matched.
+//     out dcalnet/service_stats (ServiceNode): the `planner` section (rows written, look-ahead,
+//                             the controller's progress) every second and after the stop.
 //   parameters: scenario (arm, trajectory, control_period, duration), table_chunk_rows, the
 //     `table_window` QoS profile's history depth.
 // Memory: one chunk's rows, whatever the run's length (the history is the writer's, serialized).
@@ -46,14 +49,13 @@ class PlannerService final : public Lifecycle {
 
  private:
   void write_ahead();  ///< chunks up to the look-ahead of the controller's progress
-  std::string counters_json() const;
 
   ServiceNode& node_;
   std::optional<loop::TableSource> source_;
   loop::TableStreamPlan plan_;
   std::unique_ptr<dds::Writer<dds::TableChunkMsg>> writer_;
-  std::unique_ptr<dds::Reader<dds::HeartbeatMsg>> hb_r_;
-  std::atomic<std::uint64_t> progress_{0};  ///< rows the controller has reached (its heartbeat)
+  std::unique_ptr<dds::Reader<dds::ServiceStatsMsg>> stats_r_;
+  std::atomic<std::uint64_t> progress_{0};  ///< rows the controller has reached (its ServiceStats)
   dds::TableChunkMsg chunk_;                ///< reused: one chunk's rows in memory
   std::uint64_t next_chunk_ = 0;
 };

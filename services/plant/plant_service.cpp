@@ -4,7 +4,6 @@
 
 #include <cerrno>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "analysis/metrics.hpp"
@@ -269,28 +268,44 @@ Lifecycle::Update PlantService::on_update() {
   return done() ? Update::Finished : Update::Continue;
 }
 
-std::string PlantService::counters_json() const {
+dds::ServiceStatsMsg PlantService::stats_msg() const {
   const auto& a = core_->arbiter().counters();
-  return nlohmann::json{
-      {"steps_done", k_}, {"steps_planned", steps_}, {"mode", experiment::to_string(e_.mode)},
-      {"applied_commands", a.steps_command}, {"hold_steps", a.steps_hold},
-      {"safe_hold_steps", a.steps_safe_hold}, {"safe_hold_episodes", a.safe_hold_episodes},
-      {"longest_outage_steps", a.longest_outage}, {"saturated_steps", core_->plant().saturated_steps()},
-      {"empty_answers", a.empty},
-      {"rejected", {{"total", a.rejected()}, {"non_finite", a.rejected_nonfinite},
-                    {"stale", a.rejected_stale}, {"older", a.rejected_older},
-                    {"bad_size", a.rejected_size}, {"overflow", a.rejected_overflow},
-                    {"future", a.rejected_future}, {"seq_jump", a.rejected_seq_jump}}},
-      {"superseded", a.superseded},
-      {"commands_lost_emulated", core_->commands_lost()}, {"lockstep_timeouts", core_->timeouts()},
-      {"loop_answered", loop_->answered()}, {"loop_lost", loop_->lost()}, {"loop_late", loop_->late()},
-      {"loop_p50_us", loop_->latency().quantile_ns(0.5) * 1e-3},
-      {"loop_p99_us", loop_->latency().quantile_ns(0.99) * 1e-3},
-      {"overruns", overruns_}, {"inbox_dropped", inbox_.dropped()},
-      {"telemetry_backpressure", truth_out_->blocked() + applied_out_->blocked()},
-      {"monitor_waits", gate_waits_}, {"monitor_wait_timeouts", gate_timeouts_},
-      {"telemetry_write_failed", truth_out_->failed() + applied_out_->failed()},
-      {"diverged", diverged_ ? nlohmann::json(*diverged_) : nlohmann::json(nullptr)}}.dump();
+  dds::ServiceStatsMsg m;
+  auto& p = m.plant.emplace();
+  p.steps_done = k_;
+  p.steps_planned = steps_;
+  p.mode = experiment::to_string(e_.mode);
+  p.applied_commands = a.steps_command;
+  p.hold_steps = a.steps_hold;
+  p.safe_hold_steps = a.steps_safe_hold;
+  p.safe_hold_episodes = a.safe_hold_episodes;
+  p.longest_outage_steps = a.longest_outage;
+  p.saturated_steps = core_->plant().saturated_steps();
+  p.empty_answers = a.empty;
+  p.rejected.total = a.rejected();
+  p.rejected.non_finite = a.rejected_nonfinite;
+  p.rejected.stale = a.rejected_stale;
+  p.rejected.older = a.rejected_older;
+  p.rejected.bad_size = a.rejected_size;
+  p.rejected.overflow = a.rejected_overflow;
+  p.rejected.future = a.rejected_future;
+  p.rejected.seq_jump = a.rejected_seq_jump;
+  p.superseded = a.superseded;
+  p.commands_lost_emulated = core_->commands_lost();
+  p.lockstep_timeouts = core_->timeouts();
+  p.loop_answered = loop_->answered();
+  p.loop_lost = loop_->lost();
+  p.loop_late = loop_->late();
+  p.loop_p50_us = loop_->latency().quantile_ns(0.5) * 1e-3;
+  p.loop_p99_us = loop_->latency().quantile_ns(0.99) * 1e-3;
+  p.overruns = overruns_;
+  p.inbox_dropped = inbox_.dropped();
+  p.monitor_waits = gate_waits_;
+  p.monitor_wait_timeouts = gate_timeouts_;
+  p.telemetry_backpressure = truth_out_->blocked() + applied_out_->blocked();
+  p.telemetry_write_failed = truth_out_->failed() + applied_out_->failed();
+  p.diverged = diverged_.value_or("");
+  return m;
 }
 
 void PlantService::publish_stats() {
@@ -302,7 +317,8 @@ void PlantService::publish_stats() {
   ls.link = "loop";
   loop_->fill(ls);
   stats_writer_->write(ls);
-  node_.set_detail(counters_json(), true);
+  auto stats = stats_msg();
+  node_.publish_stats(stats);
 }
 
 std::string PlantService::on_deactivate(bool finished) {

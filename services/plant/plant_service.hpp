@@ -24,8 +24,12 @@
 //                                 latency) and "loop" (state k sent → command answering k arrived:
 //                                 delivered = states answered, lost = never answered within
 //                                 max_command_age_steps, reordered = late: arrived after step k+1).
-//     out dcalnet/heartbeat (ServiceNode): t = plant time; detail = counters as JSON while
-//                                 running; at the end Stopped "done", then waits for Stop.
+//     out dcalnet/heartbeat (ServiceNode): t = plant time; at the end Stopped "done" (after
+//                                 the final ServiceStats), then waits for Stop.
+//     out dcalnet/service_stats (ServiceNode) QoS `status`: the `plant` section (steps, applied/
+//                                 hold/safe-hold steps, rejected commands, loop latency, ...)
+//                                 every second and after the stop (final_sample: steps_done is
+//                                 what the monitor records up to).
 //   parameters: scenario (arm, payload, disturbances, q0, control_period, plant_substep,
 //     duration), plant policy (max_command_age_steps, safe_hold_after,
 //     safe_hold_damping, lockstep_timeout_s), links.command (+ links.state for lockstep delays), seed.
@@ -91,7 +95,7 @@ class PlantService final : public Lifecycle {
   /// Lockstep flow control: step k_ may begin (the monitor is close enough behind, or absent).
   bool may_begin() const;
   void next_step();  ///< lockstep: begin step k_ now, or mark it gated
-  std::string counters_json() const;
+  dds::ServiceStatsMsg stats_msg() const;  ///< with m_ held: the plant's section
 
   ServiceNode& node_;
   const experiment::Experiment& e_;

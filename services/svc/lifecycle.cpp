@@ -92,9 +92,10 @@ int run_lifecycle(ServiceNode& node, Lifecycle& s, const LifecycleOptions& opts)
     }
     node.set_state(dds::ServiceState::Stopping, node.detail());
     std::string last = s.on_deactivate(finished);
-    s.publish_stats();
-    // The counters travel in the heartbeat's detail (keep-last 1 per service): let them reach
-    // the readers before the final state replaces them.
+    node.mark_final_stats();
+    s.publish_stats();  // the run's final counters (ServiceStats.final_sample)
+    // Readers that act on the final state (the launcher's report) should have the final counters
+    // by then: another topic, so no order between the two is promised — give them a moment.
     node.sleep_for(100ms);
     node.set_state(dds::ServiceState::Stopped, last.empty() ? node.detail() : last);
     if (finished && s.lingers()) {

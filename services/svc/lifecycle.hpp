@@ -45,7 +45,8 @@ class Lifecycle {
   virtual void on_activate(bool /*late_join*/) {}
   /// One cycle of the run; Finished when the service's part is done.
   virtual Update on_update() = 0;
-  /// Publishes the service's counters (about every second while running, and once at the end).
+  /// Publishes the service's counters — node.publish_stats(ServiceStatsMsg with its section) —
+  /// about every second while running, and once at the end (then marked final_sample).
   virtual void publish_stats() {}
   /// The run ended (`finished`: on_update said so; else a stop). Returns the final heartbeat
   /// detail ("" keeps the last).

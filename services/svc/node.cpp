@@ -1,5 +1,6 @@
 #include "svc/node.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -7,6 +8,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "dds/topics.hpp"
 #include "linkemu/link_config.hpp"
 #include "scenario/scenario.hpp"
 
@@ -24,15 +26,18 @@ dds::Backend backend_of(const experiment::Experiment& e, const ServiceOptions& o
 ServiceNode::ServiceNode(std::string service, const experiment::Experiment& e, dds::Backend backend)
     : service_(std::move(service)), e_(e), backend_(backend) {
   const dds::TransportConfig transport = dds::load_transport(e_.transport_file);
-  const auto hb_qos = qos("heartbeat");
-  const auto ctl_qos = qos("experiment_control");
+  const auto hb_qos = qos(dds::topics::heartbeat);
+  const auto ctl_qos = qos(dds::topics::experiment_control);
   telemetry_ = dds::Participant::create(backend_, e_.telemetry_domain, transport);
   control_ = dds::Participant::create(backend_, e_.control_domain, transport);
   hb_.service = service_;
   hb_.pid = static_cast<std::int32_t>(::getpid());
+  hb_.experiment_id = e_.robot_id;
+  hb_.experiment = e_.name;
   hb_.state = dds::ServiceState::Starting;
-  hb_writer_ = telemetry_->create_writer<dds::HeartbeatMsg>("dcalnet/heartbeat", hb_qos);
-  control_reader_ = control_->create_reader<dds::ExperimentControlMsg>("dcalnet/experiment_control", ctl_qos);
+  hb_writer_ = telemetry_->create_writer(dds::topics::heartbeat, hb_qos);
+  stats_writer_ = telemetry_->create_writer(dds::topics::service_stats, qos(dds::topics::service_stats));
+  control_reader_ = control_->create_reader(dds::topics::experiment_control, ctl_qos);
   control_reader_->on_data([this](const dds::ExperimentControlMsg& m) {
     if (m.experiment_id != e_.robot_id) return;  // another experiment on the same domains
     switch (m.command) {
@@ -64,6 +69,7 @@ ServiceNode::~ServiceNode() {
   // The last heartbeat should reach the launcher before the participant goes away.
   if (hb_writer_) hb_writer_->wait_for_acknowledgments(std::chrono::milliseconds(500));
   control_reader_.reset();
+  stats_writer_.reset();
   hb_writer_.reset();
   control_.reset();
   telemetry_.reset();
@@ -109,6 +115,37 @@ void ServiceNode::set_detail(const std::string& detail, bool publish_now) {
 std::string ServiceNode::detail() const {
   std::lock_guard lk(m_);
   return hb_.detail;
+}
+
+namespace {
+/// Resident set size now [KiB] (/proc/self/statm's second field, in pages); 0 if unreadable.
+std::uint64_t rss_now_kb() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  unsigned long long size = 0, resident = 0;
+  const int got = std::fscanf(f, "%llu %llu", &size, &resident);
+  std::fclose(f);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  return got == 2 && page > 0 ? resident * static_cast<std::uint64_t>(page) / 1024 : 0;
+}
+/// Peak resident set size of this process [KiB] (getrusage: ru_maxrss is in KiB on Linux).
+std::uint64_t rss_peak_kb() {
+  rusage ru{};
+  return ::getrusage(RUSAGE_SELF, &ru) == 0 && ru.ru_maxrss > 0 ? static_cast<std::uint64_t>(ru.ru_maxrss) : 0;
+}
+}  // namespace
+
+bool ServiceNode::publish_stats(dds::ServiceStatsMsg& s) {
+  std::lock_guard lk(stats_m_);
+  s.service = service_;
+  s.pid = hb_.pid;  // set once in the constructor
+  s.experiment_id = e_.robot_id;
+  s.seq = ++stats_seq_;
+  s.t = t_.load(std::memory_order_relaxed);
+  s.rss_kb = rss_now_kb();
+  s.rss_peak_kb = rss_peak_kb();
+  s.final_sample = final_stats_.load();
+  return stats_writer_ && stats_writer_->write(s);
 }
 
 void ServiceNode::realtime_report(const RealtimeReport& r) { realtime_ = r; }

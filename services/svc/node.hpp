@@ -9,7 +9,14 @@
 //                                  keep-last 1, manual-by-topic liveliness, 1 s lease): every
 //                                  250 ms and on every state change. `t` = the service's time
 //                                  (plant time for plant/controller/monitor); `detail` = a short
-//                                  text, or the service's counters as compact JSON while running.
+//                                  text (never counters); experiment_id = the experiment's
+//                                  robot_id, experiment = its name.
+//   out dcalnet/service_stats      telemetry domain, QoS `status` (reliable, transient-local,
+//                                  keep-last 8 per service): the service's run counters (its
+//                                  typed section), filled by the service, stamped here with pid,
+//                                  experiment_id, seq, t, rss_kb (/proc/self/statm), rss_peak_kb
+//                                  (getrusage); about every second while running (the lifecycle's
+//                                  stats period) and once after it stopped (final_sample = true).
 //   in  dcalnet/experiment_control control domain, QoS `experiment_control` (reliable,
 //                                  transient-local, keep-last 1): a late or restarted service still
 //                                  sees the Start; only experiment_id == robot_id counts.
@@ -49,14 +56,27 @@ class ServiceNode {
   dds::Participant& telemetry() { return *telemetry_; }
   /// A profile of the experiment's QoS file (QosError names file and profile).
   dds::QosProfile qos(const std::string& profile) const;
+  /// The profile of a topic of the table (dds/topics.hpp).
+  template <class T>
+  dds::QosProfile qos(const dds::Topic<T>& topic) const {
+    return qos(std::string(topic.qos_profile));
+  }
 
   /// Publishes a heartbeat now with the new state (and detail).
   void set_state(dds::ServiceState s, const std::string& detail = "");
   dds::ServiceState state() const;
-  /// Text of the following heartbeats (e.g. counters as JSON); published with the next beat, or
+  /// Text of the following heartbeats (a short state detail); published with the next beat, or
   /// now with publish_now.
   void set_detail(const std::string& detail, bool publish_now = false);
   void set_time(double t) { t_.store(t, std::memory_order_relaxed); }
+  double time() const { return t_.load(std::memory_order_relaxed); }
+
+  /// Publishes the service's counters on dcalnet/service_stats: `s` carries the service's
+  /// section; service, pid, experiment_id, seq, t, rss_kb, rss_peak_kb and final_sample are
+  /// filled here. Thread-safe. False if the write failed.
+  bool publish_stats(dds::ServiceStatsMsg& s);
+  /// From now on the stats are the run's final ones (the lifecycle sets it after on_deactivate).
+  void mark_final_stats() { final_stats_.store(true); }
 
   bool started() const { return started_.load(); }
   /// Stop or Abort received, or SIGINT/SIGTERM.
@@ -89,6 +109,10 @@ class ServiceNode {
   std::unique_ptr<dds::Participant> telemetry_, control_;
   std::unique_ptr<dds::Writer<dds::HeartbeatMsg>> hb_writer_;
   std::unique_ptr<dds::Reader<dds::ExperimentControlMsg>> control_reader_;
+  std::unique_ptr<dds::Writer<dds::ServiceStatsMsg>> stats_writer_;
+  std::mutex stats_m_;
+  std::uint64_t stats_seq_ = 0;
+  std::atomic<bool> final_stats_{false};
 
   mutable std::mutex m_;
   std::condition_variable cv_;

@@ -29,12 +29,14 @@ void TelemetryService::on_configure() {
   status_r_ = tele.create_reader<dds::AdaptationStatusMsg>("dcalnet/adaptation_status", node_.qos("status"));
   links_r_ = tele.create_reader<dds::LinkStatsMsg>("dcalnet/link_stats", node_.qos("telemetry"));
   hb_r_ = tele.create_reader<dds::HeartbeatMsg>("dcalnet/heartbeat", node_.qos("heartbeat"));
+  stats_r_ = tele.create_reader(dds::topics::service_stats, node_.qos(dds::topics::service_stats));
   truth_r_->on_data([this](const dds::PlantTruthMsg& x) { std::lock_guard lk(m_); view_->on_truth(x); write(to_json(x)); });
   est_r_->on_data([this](const dds::ParamEstimateMsg& x) { std::lock_guard lk(m_); view_->on_estimate(x); write(to_json(x)); });
   applied_r_->on_data([this](const dds::TorqueCommandMsg& x) { std::lock_guard lk(m_); write(to_json(x, "applied_torque")); });
   status_r_->on_data([this](const dds::AdaptationStatusMsg& x) { std::lock_guard lk(m_); view_->on_status(x); write(to_json(x)); });
   links_r_->on_data([this](const dds::LinkStatsMsg& x) { std::lock_guard lk(m_); view_->on_link_stats(x); write(to_json(x)); });
   hb_r_->on_data([this](const dds::HeartbeatMsg& x) { std::lock_guard lk(m_); view_->on_heartbeat(x); write(to_json(x)); });
+  stats_r_->on_data([this](const dds::ServiceStatsMsg& x) { std::lock_guard lk(m_); view_->on_stats(x); write(to_json(x)); });
   node_.set_detail(record_.empty() ? "" : "recording " + record_.string());
 }
 
@@ -65,6 +67,7 @@ void TelemetryService::on_shutdown() {
   status_r_.reset();
   links_r_.reset();
   hb_r_.reset();
+  stats_r_.reset();
 }
 
 }  // namespace dcalnet::svc

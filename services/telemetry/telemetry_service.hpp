@@ -6,8 +6,10 @@
 //     dcalnet/plant_truth       QoS `truth`      dcalnet/param_estimate  QoS `estimate`
 //     dcalnet/applied_torque    QoS `truth`      dcalnet/adaptation_status QoS `status`
 //     dcalnet/link_stats        QoS `telemetry`  dcalnet/heartbeat       QoS `heartbeat`
+//     dcalnet/service_stats     QoS `status` (the services' counters: plant hold/rejected,
+//                               controller deadline misses in the status line)
 //   control domain: in dcalnet/experiment_control (ServiceNode)
-//   out dcalnet/heartbeat (ServiceNode)
+//   out dcalnet/heartbeat, dcalnet/service_stats (no section: its pid, rss) (ServiceNode)
 //   parameters: scenario (for |e|), --record FILE (every telemetry sample as one JSON line).
 // Prints a status line to stdout about once a second (telemetry_core.hpp); runs until Stop or
 // SIGINT/SIGTERM.
@@ -33,6 +35,11 @@ class TelemetryService final : public Lifecycle {
 
   void on_configure() override;
   Update on_update() override;
+  /// No counters of its own: the sample carries its pid and memory.
+  void publish_stats() override {
+    dds::ServiceStatsMsg m;
+    node_.publish_stats(m);
+  }
   std::string on_deactivate(bool finished) override;
   void on_shutdown() override;
 
@@ -51,6 +58,7 @@ class TelemetryService final : public Lifecycle {
   std::unique_ptr<dds::Reader<dds::AdaptationStatusMsg>> status_r_;
   std::unique_ptr<dds::Reader<dds::LinkStatsMsg>> links_r_;
   std::unique_ptr<dds::Reader<dds::HeartbeatMsg>> hb_r_;
+  std::unique_ptr<dds::Reader<dds::ServiceStatsMsg>> stats_r_;
 };
 
 }  // namespace dcalnet::svc

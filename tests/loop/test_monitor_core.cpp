@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "dds/json.hpp"
 #include "loop/controller_core.hpp"
 #include "loop/monitor_core.hpp"
 #include "loop/plant_core.hpp"
@@ -263,6 +264,48 @@ TEST(MonitorCore, RebuildsTheInProcessRunFolderFromTheTopics) {
   fs::remove_all(mon_dir);
 }
 
+// The services' counters come typed (ServiceStats), never from the heartbeat's text; the plant's
+// final sample says how far the run went, and network.json carries its sections field for field.
+TEST(MonitorCore, CountersComeFromServiceStatsAndThePlantsFinalSampleEndsTheRun) {
+  loop::MonitorConfig mc;
+  mc.scenario = test::short_case1(0.1);
+  mc.law = control::LawKind::DCAL;
+  loop::MonitorCore mon(mc);
+  EXPECT_FALSE(mon.plant_steps_done());
+  dds::HeartbeatMsg hb;
+  hb.service = "plant";
+  hb.pid = 20;
+  hb.state = dds::ServiceState::Running;
+  hb.detail = R"({"steps_done":7,"loop_late":9})";  // text: not read as counters any more
+  mon.on_heartbeat(hb, 0.0);
+  EXPECT_FALSE(mon.plant_steps_done());
+  EXPECT_EQ(mon.network_json()["commands"]["late"], 0);
+  dds::ServiceStatsMsg st;
+  st.service = "plant";
+  auto& p = st.plant.emplace();
+  p.steps_done = 50;
+  p.loop_late = 4;
+  p.rejected.total = 3;
+  p.rejected.future = 3;
+  p.safe_hold_steps = 11;
+  mon.on_stats(st);
+  EXPECT_FALSE(mon.plant_steps_done()) << "not the final sample: the plant still runs";
+  p.steps_done = 100;
+  st.final_sample = true;
+  mon.on_stats(st);
+  ASSERT_TRUE(mon.plant_steps_done());
+  EXPECT_EQ(*mon.plant_steps_done(), 100u);
+  const auto net = mon.network_json();
+  EXPECT_EQ(net["commands"]["late"], 4);
+  EXPECT_EQ(net["commands"]["rejected"]["total"], 3);
+  EXPECT_EQ(net["commands"]["rejected"]["future"], 3);
+  EXPECT_EQ(net["safe_hold"]["plant_periods"], 11);
+  EXPECT_EQ(net["plant"]["steps_done"], 100);
+  EXPECT_TRUE(net["controller"].is_null()) << "no controller counters came";
+  // The section's JSON reads back as the typed section (the generated from_json is strict).
+  EXPECT_EQ(net["plant"].get<dds::PlantStats>().loop_late, 4u);
+}
+
 TEST(MonitorCore, AlarmsOnOutagesRestartsLossAndSafeHold) {
   loop::MonitorConfig mc;
   mc.scenario = test::short_case1(0.1);
@@ -272,7 +315,10 @@ TEST(MonitorCore, AlarmsOnOutagesRestartsLossAndSafeHold) {
   hb.service = "controller";
   hb.pid = 10;
   hb.state = dds::ServiceState::Running;
-  hb.detail = R"({"deadline_misses":0,"dds_deadline_missed":0})";
+  dds::ServiceStatsMsg st;  // the counters come on their own topic
+  st.service = "controller";
+  st.controller.emplace();
+  mon.on_stats(st);
   mon.on_heartbeat(hb, 0.0);
   mon.on_heartbeat(hb, 0.25);
   EXPECT_EQ(mon.alarms(), 0u);
@@ -281,8 +327,10 @@ TEST(MonitorCore, AlarmsOnOutagesRestartsLossAndSafeHold) {
   mon.check_heartbeats(1.5);
   EXPECT_EQ(mon.alarms(), loop::kAlarmOutage);
   hb.pid = 11;  // restarted
-  hb.detail = R"({"deadline_misses":2,"dds_deadline_missed":0})";
   mon.on_heartbeat(hb, 2.0);
+  EXPECT_FALSE(mon.alarms() & loop::kAlarmDeadline);
+  st.controller->deadline_misses = 2;
+  mon.on_stats(st);
   EXPECT_TRUE(mon.alarms() & loop::kAlarmDeadline);
   const auto net = mon.network_json();
   EXPECT_EQ(net["heartbeats"]["controller"]["restarts"], 1);

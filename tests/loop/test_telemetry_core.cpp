@@ -39,9 +39,21 @@ TEST(TelemetryView, StatusLineShowsErrorEstimateAndLoop) {
   hb.service = "plant";
   hb.state = dds::ServiceState::Running;
   v.on_heartbeat(hb);
+  dds::ServiceStatsMsg ps;  // the typed counters: the plant's and the controller's sections
+  ps.service = "plant";
+  auto& p = ps.plant.emplace();
+  p.hold_steps = 12;
+  p.safe_hold_steps = 4;
+  p.rejected.total = 2;
+  v.on_stats(ps);
+  dds::ServiceStatsMsg cs;
+  cs.service = "controller";
+  cs.controller.emplace().deadline_misses = 1;
+  cs.controller->dds_deadline_missed = 2;
+  v.on_stats(cs);
   const auto line = v.status_line();
   for (const char* part : {"t=   0.500 s", "|e|=0.0424", "loop p50/p99=250/1055 us", "lost=3", "alarms=0x5",
-                           "plant:Running", "! drift"})
+                           "hold/safe=12/4", "rejected=2", "misses=3", "plant:Running", "! drift"})
     EXPECT_NE(line.find(part), std::string::npos) << part << " not in: " << line;
 }
 
@@ -59,7 +71,21 @@ TEST(TelemetryView, RecordsSamplesAsJsonObjects) {
   dds::HeartbeatMsg hb;
   hb.service = "controller";
   hb.state = dds::ServiceState::Failed;
+  hb.experiment_id = 7;
+  hb.experiment = "case2-lockstep";
   EXPECT_EQ(loop::to_json(hb)["state"], "Failed");
+  EXPECT_EQ(loop::to_json(hb)["experiment_id"], 7);
+  EXPECT_EQ(loop::to_json(hb)["experiment"], "case2-lockstep");
+  // ServiceStats: the generated JSON, tagged with its topic; the absent sections are null.
+  dds::ServiceStatsMsg st;
+  st.service = "planner";
+  st.rss_peak_kb = 2048;
+  st.planner.emplace().rows_written = 3000;
+  const auto js = loop::to_json(st);
+  EXPECT_EQ(js["topic"], "service_stats");
+  EXPECT_EQ(js["planner"]["rows_written"], 3000);
+  EXPECT_EQ(js["rss_peak_kb"], 2048);
+  EXPECT_TRUE(js["plant"].is_null());
   // One line per sample: no newline inside.
   EXPECT_EQ(j.dump().find('\n'), std::string::npos);
 }

@@ -105,6 +105,27 @@ TEST_P(Lockstep, ReproducesTheInProcessRunOfCase2) {
   EXPECT_EQ(lj.at("restarts_total"), 0);
   std::printf("[ lockstep %-16s ] wall %.1f s (discovery %.1f s)\n", c.name,
               lj.at("wall_time_s").get<double>(), lj.at("discovery_s").get<double>());
+  // Every service's final counters reached the launcher as a typed ServiceStats sample of the
+  // child it started (pid), its own section filled, and they add up to the run.
+  for (const char* name : {"planner", "controller", "plant", "monitor"}) {
+    const auto* p = find_process(lj, name);
+    ASSERT_TRUE(p) << name;
+    const auto& st = p->at("stats");
+    ASSERT_TRUE(st.is_object()) << name << ": no ServiceStats in launcher.json";
+    EXPECT_EQ(st.at("service"), name);
+    EXPECT_EQ(st.at("pid"), p->at("runs").back().at("pid")) << name;
+    EXPECT_TRUE(st.at("final_sample").get<bool>()) << name << ": the last sample is the final one";
+    EXPECT_FALSE(st.at(name).is_null()) << name << ": its section is missing";
+    EXPECT_GT(st.at("rss_peak_kb").get<long>(), 0) << name;
+    EXPECT_GE(st.at("rss_peak_kb").get<long>(), st.at("rss_kb").get<long>()) << name << ": peak below current";
+  }
+  const auto steps = static_cast<long>(s.steps());
+  EXPECT_EQ(find_process(lj, "plant")->at("stats").at("plant").at("steps_done"), steps);
+  EXPECT_EQ(find_process(lj, "controller")->at("stats").at("controller").at("answered"), steps)
+      << "unimpaired lockstep: every state is answered by the law";
+  EXPECT_EQ(find_process(lj, "monitor")->at("stats").at("monitor").at("rows"), steps);
+  const auto& planner = find_process(lj, "planner")->at("stats").at("planner");
+  EXPECT_EQ(planner.at("rows_written"), planner.at("total_rows")) << "the whole table was streamed";
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -176,8 +197,7 @@ TEST_P(Realtime, RunCompletesWithinTheInProcessEnvelope) {
   std::printf("[ realtime %-8s ] launched:   %s\n", c.name, summary_line(got).c_str());
   const auto lj = read_json(run / "launcher.json");
   if (const auto* plant = find_process(lj, "plant"))
-    std::printf("[ realtime %-8s ] plant counters: %s\n", c.name,
-                plant->at("last_heartbeat").value("counters", nlohmann::json()).dump().c_str());
+    std::printf("[ realtime %-8s ] plant counters: %s\n", c.name, plant->value("stats", nlohmann::json()).dump().c_str());
   // The latency figures (printed for the record; they measure this machine).
   const auto net = read_json(run / "network.json");
   ASSERT_TRUE(net.is_object()) << "no network.json";
@@ -245,12 +265,12 @@ TEST(Faults, ControllerKilledMidRunIsRestartedAndTheLoopResumes) {
       << "the restarted controller never reported Running: the loop did not resume";
   std::printf("[ fault ] outage: %s\n", outage.dump().c_str());
 
-  // The plant's own counters (its last running heartbeat): the outage, and the safe hold entered
+  // The plant's own counters (its final ServiceStats): the outage, and the safe hold entered
   // after exactly safe_hold_after periods of holding: every outage step past the first
   // safe_hold_after (±1 for the step that counts) is a safe-hold step.
   const auto* plant = find_process(lj, "plant");
   ASSERT_TRUE(plant);
-  const auto counters = plant->at("last_heartbeat").at("counters");
+  const auto counters = plant->at("stats").at("plant");
   ASSERT_TRUE(counters.is_object()) << plant->dump();
   std::printf("[ fault ] plant counters: %s\n", counters.dump().c_str());
   const long longest = counters.at("longest_outage_steps").get<long>();
