@@ -110,14 +110,14 @@ TEST_P(Lockstep, ReproducesTheInProcessRunOfCase2) {
   for (const char* name : {"planner", "controller", "plant", "monitor"}) {
     const auto* p = find_process(lj, name);
     ASSERT_TRUE(p) << name;
-    const auto& st = p->at("stats");
-    ASSERT_TRUE(st.is_object()) << name << ": no ServiceStats in launcher.json";
-    EXPECT_EQ(st.at("service"), name);
-    EXPECT_EQ(st.at("pid"), p->at("runs").back().at("pid")) << name;
-    EXPECT_TRUE(st.at("final_sample").get<bool>()) << name << ": the last sample is the final one";
-    EXPECT_FALSE(st.at(name).is_null()) << name << ": its section is missing";
-    EXPECT_GT(st.at("rss_peak_kb").get<long>(), 0) << name;
-    EXPECT_GE(st.at("rss_peak_kb").get<long>(), st.at("rss_kb").get<long>()) << name << ": peak below current";
+    const auto& stats = p->at("stats");
+    ASSERT_TRUE(stats.is_object()) << name << ": no ServiceStats in launcher.json";
+    EXPECT_EQ(stats.at("service"), name);
+    EXPECT_EQ(stats.at("pid"), p->at("runs").back().at("pid")) << name;
+    EXPECT_TRUE(stats.at("final_sample").get<bool>()) << name << ": the last sample is the final one";
+    EXPECT_FALSE(stats.at(name).is_null()) << name << ": its section is missing";
+    EXPECT_GT(stats.at("rss_peak_kb").get<long>(), 0) << name;
+    EXPECT_GE(stats.at("rss_peak_kb").get<long>(), stats.at("rss_kb").get<long>()) << name << ": peak below current";
   }
   const auto steps = static_cast<long>(s.steps());
   EXPECT_EQ(find_process(lj, "plant")->at("stats").at("plant").at("steps_done"), steps);
