@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -143,7 +144,9 @@ bool ServiceNode::publish_stats(dds::ServiceStatsMsg& s) {
   s.seq = ++stats_seq_;
   s.t = t_.load(std::memory_order_relaxed);
   s.rss_kb = rss_now_kb();
-  s.rss_peak_kb = rss_peak_kb();
+  // ru_maxrss lags /proc's current figure by a few pages (the kernel syncs per-thread RSS
+  // counters lazily); a peak is at least the current value.
+  s.rss_peak_kb = std::max(rss_peak_kb(), s.rss_kb);
   s.final_sample = final_stats_.load();
   return stats_writer_ && stats_writer_->write(s);
 }
