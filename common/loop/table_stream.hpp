@@ -26,6 +26,11 @@
 
 namespace dcalnet::loop {
 
+/// The QoS profile the planner and the controller stream dds::topics::dcal_table with (keep-last,
+/// transient-local: the window); the topic's own profile, `table` (keep-all), is for tools and
+/// tests that want the whole table.
+inline constexpr const char* kTableWindowProfile = "table_window";
+
 /// How a table of `total_rows` travels, shared by the planner and the controller (both compute it
 /// from the same experiment, so they agree without talking).
 struct TableStreamPlan {

@@ -54,27 +54,28 @@ void ControllerService::on_configure() {
   core_ = std::make_unique<ControllerCore>(arm, cfg);
   const linkemu::LinkConfig state_link = link_config(e_, LinkRole::State);
 
-  plan_ = TableStreamPlan::make(static_cast<std::uint64_t>(s.steps()), e_.table_chunk_rows, node_.qos("table_window"));
+  const dds::QosProfile window_qos = node_.qos(kTableWindowProfile);
+  plan_ = TableStreamPlan::make(static_cast<std::uint64_t>(s.steps()), e_.table_chunk_rows, window_qos);
   window_ = TableWindow(table_id_, plan_.window_rows());
-  table_reader_ = node_.control().create_reader<dds::TableChunkMsg>("dcalnet/dcal_table", node_.qos("table_window"));
+  table_reader_ = node_.control().create_reader(dds::topics::dcal_table, window_qos);
   table_reader_->on_data([this](const dds::TableChunkMsg& c) {
     std::lock_guard lk(m_);
     on_chunk(c);
   });
-  latest_reader_ = node_.telemetry().create_reader<dds::ParamEstimateMsg>("dcalnet/param_estimate_latest",
-                                                                          node_.qos("status"));
+  latest_reader_ = node_.telemetry().create_reader(dds::topics::param_estimate_latest,
+                                                                          node_.qos(dds::topics::param_estimate_latest));
   latest_reader_->on_data([this](const dds::ParamEstimateMsg& p) {
     std::lock_guard lk(m_);
     if (p.robot_id == e_.robot_id && p.law == control::to_string(e_.law)) latest_ = p;
   });
-  cmd_writer_ = node_.control().create_writer<dds::TorqueCommandMsg>("dcalnet/torque_command",
-                                                                     node_.qos("control_command"));
-  est_writer_ = node_.telemetry().create_writer<dds::ParamEstimateMsg>("dcalnet/param_estimate", node_.qos("estimate"));
+  cmd_writer_ = node_.control().create_writer(dds::topics::torque_command,
+                                                                     node_.qos(dds::topics::torque_command));
+  est_writer_ = node_.telemetry().create_writer(dds::topics::param_estimate, node_.qos(dds::topics::param_estimate));
   // Lockstep: acknowledgments every 500 estimates keep the monitor within the 1000-deep history.
   est_out_ = std::make_unique<Outbox<dds::ParamEstimateMsg>>(*est_writer_, 4096);
-  stats_writer_ = node_.telemetry().create_writer<dds::LinkStatsMsg>("dcalnet/link_stats", node_.qos("telemetry"));
+  stats_writer_ = node_.telemetry().create_writer(dds::topics::link_stats, node_.qos(dds::topics::link_stats));
 
-  auto raw = node_.control().create_reader<dds::JointStateMsg>("dcalnet/joint_state", node_.qos("control_state"));
+  auto raw = node_.control().create_reader(dds::topics::joint_state, node_.qos(dds::topics::joint_state));
   raw->on_event([this](const dds::Event& ev) {
     if (ev.kind == dds::Event::Kind::RequestedDeadlineMissed) {
       // Lockstep runs in virtual time: a slow wall-clock step is no missed deadline.

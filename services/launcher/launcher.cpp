@@ -242,14 +242,11 @@ void Run::open_dds() {
   const dds::TransportConfig transport = dds::load_transport(e_.transport_file);
   tele_ = dds::Participant::create(*backend, e_.telemetry_domain, transport);
   ctrl_ = dds::Participant::create(*backend, e_.control_domain, transport);
-  hb_reader_ = tele_->create_reader<dds::HeartbeatMsg>(
-      "dcalnet/heartbeat", dds::load_qos_profile(e_.qos_file, "heartbeat"));
-  stats_reader_ = tele_->create_reader(
-      dds::topics::service_stats, dds::load_qos_profile(e_.qos_file, std::string(dds::topics::service_stats.qos_profile)));
-  status_reader_ = tele_->create_reader<dds::AdaptationStatusMsg>(
-      "dcalnet/adaptation_status", dds::load_qos_profile(e_.qos_file, "status"));
-  control_writer_ = ctrl_->create_writer<dds::ExperimentControlMsg>(
-      "dcalnet/experiment_control", dds::load_qos_profile(e_.qos_file, "experiment_control"));
+  const auto qos = [&](const auto& topic) { return dds::load_qos_profile(e_.qos_file, std::string(topic.qos_profile)); };
+  hb_reader_ = tele_->create_reader(dds::topics::heartbeat, qos(dds::topics::heartbeat));
+  stats_reader_ = tele_->create_reader(dds::topics::service_stats, qos(dds::topics::service_stats));
+  status_reader_ = tele_->create_reader(dds::topics::adaptation_status, qos(dds::topics::adaptation_status));
+  control_writer_ = ctrl_->create_writer(dds::topics::experiment_control, qos(dds::topics::experiment_control));
 }
 
 void Run::close_dds() {

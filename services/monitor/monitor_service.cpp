@@ -21,14 +21,14 @@ void MonitorService::on_configure() {
   std::filesystem::create_directories(out_);
   core_ = std::make_unique<MonitorCore>(mc);
   auto& tele = node_.telemetry();
-  truth_r_ = tele.create_reader<dds::PlantTruthMsg>("dcalnet/plant_truth", node_.qos("truth"));
-  est_r_ = tele.create_reader<dds::ParamEstimateMsg>("dcalnet/param_estimate", node_.qos("estimate"));
-  applied_r_ = tele.create_reader<dds::TorqueCommandMsg>("dcalnet/applied_torque", node_.qos("truth"));
-  links_r_ = tele.create_reader<dds::LinkStatsMsg>("dcalnet/link_stats", node_.qos("telemetry"));
-  hb_r_ = tele.create_reader<dds::HeartbeatMsg>("dcalnet/heartbeat", node_.qos("heartbeat"));
+  truth_r_ = tele.create_reader(dds::topics::plant_truth, node_.qos(dds::topics::plant_truth));
+  est_r_ = tele.create_reader(dds::topics::param_estimate, node_.qos(dds::topics::param_estimate));
+  applied_r_ = tele.create_reader(dds::topics::applied_torque, node_.qos(dds::topics::applied_torque));
+  links_r_ = tele.create_reader(dds::topics::link_stats, node_.qos(dds::topics::link_stats));
+  hb_r_ = tele.create_reader(dds::topics::heartbeat, node_.qos(dds::topics::heartbeat));
   stats_r_ = tele.create_reader(dds::topics::service_stats, node_.qos(dds::topics::service_stats));
-  status_w_ = tele.create_writer<dds::AdaptationStatusMsg>("dcalnet/adaptation_status", node_.qos("status"));
-  latest_w_ = tele.create_writer<dds::ParamEstimateMsg>("dcalnet/param_estimate_latest", node_.qos("status"));
+  status_w_ = tele.create_writer(dds::topics::adaptation_status, node_.qos(dds::topics::adaptation_status));
+  latest_w_ = tele.create_writer(dds::topics::param_estimate_latest, node_.qos(dds::topics::param_estimate_latest));
   truth_r_->on_event([this](const dds::Event& ev) {
     if (ev.kind == dds::Event::Kind::SampleLost) lost_events_ = static_cast<std::uint64_t>(ev.count);
   });

@@ -12,8 +12,9 @@ using namespace std::chrono_literals;
 void PlannerService::on_configure() {
   const auto& e = node_.experiment();
   source_.emplace(e.scenario, e.table_chunk_rows);
-  plan_ = TableStreamPlan::make(source_->total_rows(), e.table_chunk_rows, node_.qos("table_window"));
-  writer_ = node_.control().create_writer<dds::TableChunkMsg>("dcalnet/dcal_table", node_.qos("table_window"));
+  const dds::QosProfile window_qos = node_.qos(kTableWindowProfile);
+  plan_ = TableStreamPlan::make(source_->total_rows(), e.table_chunk_rows, window_qos);
+  writer_ = node_.control().create_writer(dds::topics::dcal_table, window_qos);
   writer_->on_event([](const dds::Event& ev) {
     if (ev.kind == dds::Event::Kind::PublicationMatched)
       spdlog::info("table readers matched: {}", ev.count);

@@ -52,22 +52,23 @@ void PlantService::on_configure() {
   st_.robot_id = truth_.robot_id = applied_.robot_id = e_.robot_id;
   smp_.resize(arm_->dof(), arm_->param_count());
 
-  state_writer_ = node_.control().create_writer<dds::JointStateMsg>("dcalnet/joint_state", node_.qos("control_state"));
-  truth_writer_ = node_.telemetry().create_writer<dds::PlantTruthMsg>("dcalnet/plant_truth", node_.qos("truth"));
-  applied_writer_ = node_.telemetry().create_writer<dds::TorqueCommandMsg>("dcalnet/applied_torque", node_.qos("truth"));
-  stats_writer_ = node_.telemetry().create_writer<dds::LinkStatsMsg>("dcalnet/link_stats", node_.qos("telemetry"));
+  state_writer_ = node_.control().create_writer(dds::topics::joint_state, node_.qos(dds::topics::joint_state));
+  truth_writer_ = node_.telemetry().create_writer(dds::topics::plant_truth, node_.qos(dds::topics::plant_truth));
+  applied_writer_ =
+      node_.telemetry().create_writer(dds::topics::applied_torque, node_.qos(dds::topics::applied_torque));
+  stats_writer_ = node_.telemetry().create_writer(dds::topics::link_stats, node_.qos(dds::topics::link_stats));
   truth_out_ = std::make_unique<Outbox<dds::PlantTruthMsg>>(*truth_writer_, kOutbox);
   applied_out_ = std::make_unique<Outbox<dds::TorqueCommandMsg>>(*applied_writer_, kOutbox);
   if (lockstep_) {
-    const dds::QosProfile truth_qos = node_.qos("truth");
+    const dds::QosProfile truth_qos = node_.qos(dds::topics::plant_truth);
     const auto every = static_cast<std::uint64_t>(std::max(1, e_.monitor.status_every));
     const auto depth = static_cast<std::uint64_t>(std::max(1, truth_qos.history_depth));
     if (truth_qos.history == dds::QosProfile::History::KeepLast && depth > 2 * every) lead_ = depth - 2 * every;
     else if (truth_qos.history == dds::QosProfile::History::KeepLast)
       spdlog::warn("truth history depth {} <= 2 x monitor status_every {}: no lockstep flow control; the "
                    "monitor may miss samples", depth, every);
-    status_r_ = node_.telemetry().create_reader<dds::AdaptationStatusMsg>("dcalnet/adaptation_status",
-                                                                         node_.qos("status"));
+    status_r_ = node_.telemetry().create_reader(dds::topics::adaptation_status,
+                                                                         node_.qos(dds::topics::adaptation_status));
     // No lock in this callback: it runs on the telemetry participant's receive thread, which
     // also carries the acknowledgments the plant's telemetry writers may be waiting for.
     status_r_->on_data([this](const dds::AdaptationStatusMsg& m) {
@@ -82,7 +83,7 @@ void PlantService::on_configure() {
     if (ev.kind == dds::Event::Kind::OfferedIncompatibleQos)
       spdlog::error("joint_state: a reader has incompatible QoS ({})", ev.policy);
   });
-  auto raw = node_.control().create_reader<dds::TorqueCommandMsg>("dcalnet/torque_command", node_.qos("control_command"));
+  auto raw = node_.control().create_reader(dds::topics::torque_command, node_.qos(dds::topics::torque_command));
   if (lockstep_) {
     plain_cmds_ = std::move(raw);
   } else {

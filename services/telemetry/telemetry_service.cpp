@@ -23,12 +23,12 @@ void TelemetryService::on_configure() {
     spdlog::info("recording every telemetry sample to {}", record_.string());
   }
   auto& tele = node_.telemetry();
-  truth_r_ = tele.create_reader<dds::PlantTruthMsg>("dcalnet/plant_truth", node_.qos("truth"));
-  est_r_ = tele.create_reader<dds::ParamEstimateMsg>("dcalnet/param_estimate", node_.qos("estimate"));
-  applied_r_ = tele.create_reader<dds::TorqueCommandMsg>("dcalnet/applied_torque", node_.qos("truth"));
-  status_r_ = tele.create_reader<dds::AdaptationStatusMsg>("dcalnet/adaptation_status", node_.qos("status"));
-  links_r_ = tele.create_reader<dds::LinkStatsMsg>("dcalnet/link_stats", node_.qos("telemetry"));
-  hb_r_ = tele.create_reader<dds::HeartbeatMsg>("dcalnet/heartbeat", node_.qos("heartbeat"));
+  truth_r_ = tele.create_reader(dds::topics::plant_truth, node_.qos(dds::topics::plant_truth));
+  est_r_ = tele.create_reader(dds::topics::param_estimate, node_.qos(dds::topics::param_estimate));
+  applied_r_ = tele.create_reader(dds::topics::applied_torque, node_.qos(dds::topics::applied_torque));
+  status_r_ = tele.create_reader(dds::topics::adaptation_status, node_.qos(dds::topics::adaptation_status));
+  links_r_ = tele.create_reader(dds::topics::link_stats, node_.qos(dds::topics::link_stats));
+  hb_r_ = tele.create_reader(dds::topics::heartbeat, node_.qos(dds::topics::heartbeat));
   stats_r_ = tele.create_reader(dds::topics::service_stats, node_.qos(dds::topics::service_stats));
   truth_r_->on_data([this](const dds::PlantTruthMsg& x) { std::lock_guard lk(m_); view_->on_truth(x); write(to_json(x)); });
   est_r_->on_data([this](const dds::ParamEstimateMsg& x) { std::lock_guard lk(m_); view_->on_estimate(x); write(to_json(x)); });
