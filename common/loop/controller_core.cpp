@@ -192,4 +192,21 @@ std::string_view to_string(ControllerCore::Silence s) {
   return "unknown";
 }
 
+void ControllerCore::fill_stats(dds::ControllerStats& c) const {
+  const auto& k = counters_;
+  c.answered = k.states_answered;
+  c.dropped = k.states_dropped;
+  c.skipped = k.states_skipped;
+  c.ignored = k.states_ignored;
+  c.invalid = k.states_invalid;
+  c.missing_rows = k.missing_rows;
+  c.deadline_misses = k.deadline_misses;
+  c.hold_periods = k.hold_periods;
+  c.damping_periods = k.damping_periods;
+  c.silences = k.silences;
+  c.warmup_states = k.warmup_states;
+  c.last_seq = last_seq();
+  c.resumed_from = resumed_from_seq();
+}
+
 }  // namespace dcalnet::loop

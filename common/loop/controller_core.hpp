@@ -112,6 +112,9 @@ class ControllerCore {
   Silence poll_silence(double silent_s, dds::TorqueCommandMsg& cmd);
 
   const ControllerCounters& counters() const { return counters_; }
+  /// The core's part of the controller's ServiceStats section (its counters, last_seq,
+  /// resumed_from; the service adds the link's, the table's and its own).
+  void fill_stats(dds::ControllerStats& c) const;
   std::optional<std::uint64_t> last_seq() const { return started_ ? std::optional(last_seq_) : std::nullopt; }
   const ParamVec& theta_hat() const;
   const Vec& last_tau() const { return tau_; }

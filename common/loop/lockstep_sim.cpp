@@ -16,52 +16,27 @@ namespace dcalnet::loop {
 
 namespace {
 
-/// The plant's final counters as the plant service publishes them (ServiceStats; the monitor's
-/// network.json reads them from there).
+/// The plant's and the controller's final counters, as their services publish them (ServiceStats;
+/// the monitor's network.json reads them from there).
 dds::ServiceStatsMsg plant_stats(const PlantCore& core, std::uint64_t done, std::uint64_t steps,
                                  const char* diverged) {
-  const auto& a = core.arbiter().counters();
   dds::ServiceStatsMsg m;
   m.service = "plant";
   m.final_sample = true;
   auto& p = m.plant.emplace();
+  core.fill_stats(p);
   p.steps_done = done;
   p.steps_planned = steps;
   p.mode = "lockstep";
-  p.applied_commands = a.steps_command;
-  p.hold_steps = a.steps_hold;
-  p.safe_hold_steps = a.steps_safe_hold;
-  p.safe_hold_episodes = a.safe_hold_episodes;
-  p.longest_outage_steps = a.longest_outage;
-  p.saturated_steps = core.plant().saturated_steps();
-  p.empty_answers = a.empty;
-  p.rejected.total = a.rejected();
-  p.rejected.non_finite = a.rejected_nonfinite;
-  p.rejected.stale = a.rejected_stale;
-  p.rejected.older = a.rejected_older;
-  p.rejected.bad_size = a.rejected_size;
-  p.rejected.overflow = a.rejected_overflow;
-  p.rejected.future = a.rejected_future;
-  p.rejected.seq_jump = a.rejected_seq_jump;
-  p.superseded = a.superseded;
-  p.commands_lost_emulated = core.commands_lost();
-  p.lockstep_timeouts = core.timeouts();
   p.diverged = diverged ? diverged : "";
   return m;
 }
 
 dds::ServiceStatsMsg controller_stats(const ControllerCore& c) {
-  const auto& k = c.counters();
   dds::ServiceStatsMsg m;
   m.service = "controller";
   m.final_sample = true;
-  auto& s = m.controller.emplace();
-  s.answered = k.states_answered;
-  s.dropped = k.states_dropped;
-  s.skipped = k.states_skipped;
-  s.ignored = k.states_ignored;
-  s.invalid = k.states_invalid;
-  s.missing_rows = k.missing_rows;
+  c.fill_stats(m.controller.emplace());
   return m;
 }
 

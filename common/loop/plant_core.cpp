@@ -266,4 +266,28 @@ void LoopMonitor::fill(dds::LinkStatsMsg& out) const {
   out.latency_max_us = static_cast<double>(hist_.max_ns()) * 1e-3;
 }
 
+
+void PlantCore::fill_stats(dds::PlantStats& p) const {
+  const auto& a = arbiter_.counters();
+  p.steps_done = k_;
+  p.applied_commands = a.steps_command;
+  p.hold_steps = a.steps_hold;
+  p.safe_hold_steps = a.steps_safe_hold;
+  p.safe_hold_episodes = a.safe_hold_episodes;
+  p.longest_outage_steps = a.longest_outage;
+  p.saturated_steps = plant_.saturated_steps();
+  p.empty_answers = a.empty;
+  p.rejected.total = a.rejected();
+  p.rejected.non_finite = a.rejected_nonfinite;
+  p.rejected.stale = a.rejected_stale;
+  p.rejected.older = a.rejected_older;
+  p.rejected.bad_size = a.rejected_size;
+  p.rejected.overflow = a.rejected_overflow;
+  p.rejected.future = a.rejected_future;
+  p.rejected.seq_jump = a.rejected_seq_jump;
+  p.superseded = a.superseded;
+  p.commands_lost_emulated = lost_;
+  p.lockstep_timeouts = timeouts_;
+}
+
 }  // namespace dcalnet::loop

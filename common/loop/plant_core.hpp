@@ -159,6 +159,9 @@ class PlantCore {
   std::uint64_t commands_lost() const { return lost_; }   ///< emulated command-link losses
   std::uint64_t timeouts() const { return timeouts_; }    ///< lockstep answers that never came
   double period() const { return period_; }
+  /// The core's part of the plant's ServiceStats section: steps advanced, the arbiter's counters,
+  /// saturated steps, emulated losses, timeouts (the service adds the loop's and its own).
+  void fill_stats(dds::PlantStats& p) const;
 
  private:
   plant::Plant plant_;

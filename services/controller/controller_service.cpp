@@ -321,22 +321,11 @@ Lifecycle::Update ControllerService::on_update() {
 }
 
 dds::ServiceStatsMsg ControllerService::stats_msg() const {
-  const auto& k = core_->counters();
   dds::ServiceStatsMsg m;
   auto& c = m.controller.emplace();
-  c.answered = k.states_answered;
-  c.dropped = k.states_dropped;
-  c.skipped = k.states_skipped;
-  c.ignored = k.states_ignored;
-  c.invalid = k.states_invalid;
-  c.missing_rows = k.missing_rows;
-  c.deadline_misses = k.deadline_misses;
+  core_->fill_stats(c);
   c.dds_deadline_missed = dds_deadline_missed_;
-  c.hold_periods = k.hold_periods;
-  c.damping_periods = k.damping_periods;
-  c.silences = k.silences;
   c.network_lost = network_lost_;
-  c.warmup_states = k.warmup_states;
   c.inbox_dropped = inbox_.dropped();
   c.telemetry_backpressure = est_out_ ? est_out_->blocked() : 0;
   c.rows_missing = rows_missing_;
@@ -344,8 +333,6 @@ dds::ServiceStatsMsg ControllerService::stats_msg() const {
   c.table_gaps = window_.gaps();
   c.table_window_rows = window_.capacity();
   c.progress_row = progress_row_;
-  c.last_seq = core_->last_seq();
-  c.resumed_from = core_->resumed_from_seq();
   return m;
 }
 

@@ -270,30 +270,12 @@ Lifecycle::Update PlantService::on_update() {
 }
 
 dds::ServiceStatsMsg PlantService::stats_msg() const {
-  const auto& a = core_->arbiter().counters();
   dds::ServiceStatsMsg m;
   auto& p = m.plant.emplace();
-  p.steps_done = k_;
+  core_->fill_stats(p);
+  p.steps_done = k_;  // the steps this service completed
   p.steps_planned = steps_;
   p.mode = experiment::to_string(e_.mode);
-  p.applied_commands = a.steps_command;
-  p.hold_steps = a.steps_hold;
-  p.safe_hold_steps = a.steps_safe_hold;
-  p.safe_hold_episodes = a.safe_hold_episodes;
-  p.longest_outage_steps = a.longest_outage;
-  p.saturated_steps = core_->plant().saturated_steps();
-  p.empty_answers = a.empty;
-  p.rejected.total = a.rejected();
-  p.rejected.non_finite = a.rejected_nonfinite;
-  p.rejected.stale = a.rejected_stale;
-  p.rejected.older = a.rejected_older;
-  p.rejected.bad_size = a.rejected_size;
-  p.rejected.overflow = a.rejected_overflow;
-  p.rejected.future = a.rejected_future;
-  p.rejected.seq_jump = a.rejected_seq_jump;
-  p.superseded = a.superseded;
-  p.commands_lost_emulated = core_->commands_lost();
-  p.lockstep_timeouts = core_->timeouts();
   p.loop_answered = loop_->answered();
   p.loop_lost = loop_->lost();
   p.loop_late = loop_->late();
