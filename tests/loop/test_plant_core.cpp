@@ -85,6 +85,16 @@ TEST(CommandArbiter, PassesTorqueThroughThePlantSaturates) {
   core.offer_now(cmd(1, 3.0, 4.0));
   EXPECT_FALSE(core.apply_and_advance().saturated);
   EXPECT_EQ(core.plant().saturated_steps(), 1u);
+  // The core's part of the plant's ServiceStats section says the same as the counters.
+  core.declare_timeout();
+  dds::PlantStats st;
+  core.fill_stats(st);
+  EXPECT_EQ(st.steps_done, 2u);
+  EXPECT_EQ(st.saturated_steps, 1u);
+  EXPECT_EQ(st.applied_commands, core.arbiter().counters().steps_command);
+  EXPECT_EQ(st.applied_commands, 2u);
+  EXPECT_EQ(st.lockstep_timeouts, 1u);
+  EXPECT_EQ(st.rejected.total, 0u);
 }
 
 TEST(CommandArbiter, ZeroOrderHoldThenSafeHoldAfterNPeriods) {
