@@ -516,7 +516,7 @@ std::string determinant(const Sweep& s, const Point& p, const experiment::Experi
 std::string label(const Sweep& s, const Point& p) {
   std::ostringstream o;
   o << s.cases.at(p.case_index).name << "/" << control::to_string(p.law) << " d=" << p.link.delay_steps
-    << " j=" << num(p.link.jitter_steps) << " loss=" << num(p.link.loss) << " burst=" << num(p.link.burst_len)
+    << " j=" << config::format_number(p.link.jitter_steps) << " loss=" << config::format_number(p.link.loss) << " burst=" << config::format_number(p.link.burst_len)
     << " seed=" << p.seed;
   for (std::size_t a = 0; a < s.axes.size(); ++a) o << " " << s.axes[a].first << "=" << p.axis_values[a];
   return o.str();

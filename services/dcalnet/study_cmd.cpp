@@ -202,7 +202,7 @@ int finish(const study::Sweep& sw, const fs::path& out, int jobs, std::pair<int,
   o.grid_shared = grid_shared;
   o.refinement_computed = st.computed - grid_computed;
   o.jobs = jobs;
-  if (validate) run_validation(o, jobs);
+  const int validation_failed = run_validation(o, validate);
   if (figures) draw_study_figures(o, ev);
   o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_study_json(o);
@@ -210,6 +210,11 @@ int finish(const study::Sweep& sw, const fs::path& out, int jobs, std::pair<int,
   spdlog::info("study {}: {} points (computed {}, cached {}, same as another seed {}), {} refinement points, "
                "{} margins; {:.1f} s; {}", sw.name, all.size(), grid_computed, grid_cached, grid_shared,
                o.refinement_computed, margins.size(), o.wall_s, (out / "report.md").string());
+  if (validation_failed > 0) {
+    spdlog::error("study {}: {} validation run{} failed (study.json validation.points[].runs[].failure)", sw.name,
+                  validation_failed, validation_failed == 1 ? "" : "s");
+    return kExitFailed;
+  }
   return kExitCompleted;
 }
 

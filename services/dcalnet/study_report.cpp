@@ -18,6 +18,8 @@
 #include <sstream>
 
 #include "analysis/lyapunov.hpp"
+#include "config/config.hpp"
+#include "core/exit_codes.hpp"
 #include "analysis/stability.hpp"
 #include "figures.hpp"
 #include "loop/lockstep_sim.hpp"
@@ -174,68 +176,101 @@ void write_links(const fs::path& f, const linkemu::LinkConfig& s, const linkemu:
 
 }  // namespace
 
-void run_validation(StudyOutput& o, int /*jobs*/) {
+int run_validation(StudyOutput& o, bool validate) {
   const auto& sw = *o.sweep;
-  int idx = 0;
+  o.validation_status = sw.validate.empty() ? "none" : validate ? "re-run" : "skipped";
+  int failed = 0, idx = 0;
   for (const auto& v : sw.validate) {
-    Point p;
+    ValidatePointOut out;
+    Point& p = out.point;
     for (std::size_t c = 0; c < sw.cases.size(); ++c)
       if (sw.cases[c].name == v.case_name) p.case_index = c;
     p.law = v.law;
     p.link = v.link;
     p.seed = v.seed;
     p.axis_values = first_axes(sw);
+    out.label = study::label(sw, p);
+    const std::string name = fmt::format("{}-{}-{}-d{}-j{}-loss{}-b{}-s{}", idx, v.case_name, law_name(v.law),
+                                         v.link.delay_steps, config::format_number(v.link.jitter_steps),
+                                         config::format_number(v.link.loss), config::format_number(v.link.burst_len),
+                                         v.seed);
+    out.dir = o.out / "validate" / name;
+    ++idx;
+    if (!validate) {
+      out.status = "skipped";
+      o.validation.push_back(std::move(out));
+      continue;
+    }
+    out.status = "re-run";
     auto e = study::point_experiment(sw, p);
     const double T = e.scenario.control_period;
-    const std::string name = fmt::format("{}-{}-{}-d{}-loss{}-s{}", idx, v.case_name, law_name(v.law),
-                                         v.link.delay_steps, v.link.loss, v.seed);
-    const fs::path dir = o.out / "validate" / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    write_links(dir / "links.yaml", study::link_config(p.link, T, sw.delay_split, true),
+    fs::remove_all(out.dir);
+    fs::create_directories(out.dir);
+    write_links(out.dir / "links.yaml", study::link_config(p.link, T, sw.delay_split, true),
                 study::link_config(p.link, T, sw.delay_split, false));
     e.name = "study-validate-" + name;
-    e.links_file = fs::absolute(dir / "links.yaml");
+    e.links_file = fs::absolute(out.dir / "links.yaml");
     e.state_link = "state";
     e.command_link = "command";
-    e.control_domain = 40 + 2 * (idx % 90);
+    // Domains of their own (40..219), one pair per point: a validation run never meets another.
+    e.control_domain = 40 + 2 * ((idx - 1) % 90);
     e.telemetry_domain = e.control_domain + 1;
-    sim::write_file_atomic(dir / "experiment.yaml", experiment::to_yaml(e));
+    sim::write_file_atomic(out.dir / "experiment.yaml", experiment::to_yaml(e));
     loop::LockstepSimOptions lo;
-    lo.out_dir = dir / "in-process";
+    lo.out_dir = out.dir / "in-process";
     const auto ref = loop::run_lockstep(e, lo);
-    const std::string label = study::label(sw, p);
+    out.in_process = ref.summary;
+    spdlog::info("validate {}: in process computed ({})", out.label,
+                 ref.bounded ? std::string("bounded") : "diverged: " + ref.stop_reason);
     struct Run {
       const char* mode;
       const char* vendor;
     };
     for (const Run r : {Run{"lockstep", "cyclone"}, Run{"realtime", "cyclone"}, Run{"realtime", "fastdds"}}) {
       ValidationRun vr;
-      vr.point = label;
       vr.mode = r.mode;
       vr.vendor = r.vendor;
-      vr.dir = dir / fmt::format("{}-{}", r.mode, r.vendor);
-      vr.in_process = ref.summary;
-      spdlog::info("validate {}: dcalnet launch --mode {} --dds {} (re-run: a DDS run is never cached)", label, r.mode,
-                   r.vendor);
-      vr.exit_code = spawn_wait({self_exe().string(), "launch", (dir / "experiment.yaml").string(), "--mode", r.mode,
+      vr.dir = out.dir / fmt::format("{}-{}", r.mode, r.vendor);
+      const fs::path log = out.dir / fmt::format("{}-{}.log", r.mode, r.vendor);
+      spdlog::info("validate {}: dcalnet launch --mode {} --dds {} (re-run: a DDS run is never cached)", out.label,
+                   r.mode, r.vendor);
+      vr.exit_code = spawn_wait({self_exe().string(), "launch", (out.dir / "experiment.yaml").string(), "--mode", r.mode,
                                  "--dds", r.vendor, "--out", vr.dir.string(), "--no-figures", "--no-progress",
                                  "--timeout", "900"},
-                                dir / fmt::format("{}-{}.log", r.mode, r.vendor));
+                                log);
       vr.summary = read_json(vr.dir / "summary.json");
       if (const auto net = read_json(vr.dir / "network.json"); net.is_object())
         vr.loop_latency = net.value("loop_latency_us", nlohmann::json());
-      if (std::string(r.mode) == "lockstep") {
-        const auto a = slurp(dir / "in-process/timeseries.csv"), b = slurp(vr.dir / "timeseries.csv");
+      const bool lockstep = std::string(r.mode) == "lockstep";
+      if (lockstep) {
+        const auto a = slurp(out.dir / "in-process/timeseries.csv"), b = slurp(vr.dir / "timeseries.csv");
         vr.identical = !a.empty() && a == b;
-        if (!vr.identical) spdlog::error("validate {}: the lockstep run DIFFERS from the in-process point", label);
       }
-      spdlog::info("validate {} {} {}: exit {}{}", label, r.mode, r.vendor, vr.exit_code,
-                   std::string(r.mode) == "lockstep" ? (vr.identical ? ", identical" : ", DIFFERS") : "");
-      o.validation.push_back(vr);
+      // Diverged (3) and degraded (4) are results of the point, not failures of the run.
+      if (vr.exit_code != kExitCompleted && vr.exit_code != kExitDiverged && vr.exit_code != kExitDegraded)
+        vr.failure = fmt::format("dcalnet launch exited {} (see {})", vr.exit_code, fs::relative(log, o.out).string());
+      else if (!vr.summary.is_object())
+        vr.failure = "no summary.json in " + fs::relative(vr.dir, o.out).string();
+      else if (lockstep && !vr.identical)
+        vr.failure = "the lockstep run's timeseries.csv DIFFERS from the in-process point's";
+      if (!vr.failure.empty()) {
+        ++failed;
+        spdlog::error("validate {} {} {}: {}", out.label, r.mode, r.vendor, vr.failure);
+      } else {
+        spdlog::info("validate {} {} {}: re-run, exit {}{}", out.label, r.mode, r.vendor, vr.exit_code,
+                     lockstep ? ", identical to the in-process point" : "");
+      }
+      out.runs.push_back(std::move(vr));
     }
-    ++idx;
+    o.validation.push_back(std::move(out));
   }
+  if (!validate && !sw.validate.empty()) {
+    std::string labels;
+    for (const auto& v : o.validation) labels += (labels.empty() ? "" : "; ") + v.label;
+    spdlog::info("validate: {} point{} skipped (--no-validate): {}", o.validation.size(),
+                 o.validation.size() == 1 ? "" : "s", labels);
+  }
+  return failed;
 }
 
 // ---- figures ---------------------------------------------------------------------------------
@@ -423,10 +458,33 @@ void write_study_json(const StudyOutput& o) {
   for (std::size_t i = 0; i < o.points.size(); ++i)
     pts.push_back(study::point_json(sw, o.points[i], o.results[i], o.hashes[i], o.divergence[i]));
   for (const auto& m : o.margins) ms.push_back(study::margin_json(sw, m));
-  for (const auto& v : o.validation)
-    val.push_back({{"point", v.point}, {"mode", v.mode}, {"vendor", v.vendor}, {"exit_code", v.exit_code},
-                   {"identical_to_in_process", v.mode == "lockstep" ? nlohmann::json(v.identical) : nlohmann::json(nullptr)},
-                   {"dir", fs::relative(v.dir, o.out).string()}, {"loop_latency_us", v.loop_latency}});
+  auto result = [](const nlohmann::json& sum) -> nlohmann::json {
+    if (!sum.is_object()) return nullptr;
+    nlohmann::json r;
+    for (const char* k : {"bounded", "unbounded_at", "rms_e_last4s", "max_abs_e", "theta_max_abs", "rms_tau_last4s",
+                          "saturated_s", "alarms"})
+      if (sum.contains(k)) r[k] = sum[k];
+    return r;
+  };
+  for (const auto& v : o.validation) {
+    const auto& l = v.point.link;
+    nlohmann::json runs = nlohmann::json::array();
+    for (const auto& r : v.runs)
+      runs.push_back({{"mode", r.mode}, {"vendor", r.vendor}, {"status", r.status}, {"exit_code", r.exit_code},
+                      {"identical_to_in_process", r.mode == "lockstep" ? nlohmann::json(r.identical) : nlohmann::json(nullptr)},
+                      {"failure", r.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.failure)},
+                      {"result", result(r.summary)},
+                      {"dir", fs::relative(r.dir, o.out).string()},
+                      {"loop_latency_us", r.loop_latency}});
+    nlohmann::json in_process = nullptr;
+    if (v.status != "skipped")
+      in_process = {{"status", "computed"}, {"result", result(v.in_process)},
+                    {"dir", fs::relative(v.dir / "in-process", o.out).string()}};
+    val.push_back({{"point", v.label}, {"case", sw.cases.at(v.point.case_index).name},
+                   {"law", law_name(v.point.law)}, {"delay_steps", l.delay_steps}, {"jitter_steps", l.jitter_steps},
+                   {"loss", l.loss}, {"burst_len", l.burst_len}, {"seed", v.point.seed}, {"status", v.status},
+                   {"in_process", in_process}, {"runs", runs}});
+  }
   nlohmann::json cases = nlohmann::json::array();
   for (const auto& c : sw.cases) cases.push_back({{"name", c.name}, {"scenario", c.scenario_file.string()}, {"duration", c.duration}});
   const nlohmann::json j = {
@@ -441,7 +499,7 @@ void write_study_json(const StudyOutput& o) {
       {"wall_s", o.wall_s},
       {"points", pts},
       {"margins", ms},
-      {"validation", val}};
+      {"validation", {{"status", o.validation_status}, {"points", val}}}};
   sim::write_file_atomic(o.out / "study.json", j.dump(1) + "\n");
 }
 
@@ -618,27 +676,38 @@ void write_study_report(const StudyOutput& o) {
 
   // Validation.
   r << "\n## Validation over DDS\n\n";
-  if (o.validation.empty()) {
-    r << "No validation runs (none in the sweep, or --no-validate).\n";
+  if (o.validation_status == "none") {
+    r << "No `validate:` points in the sweep.\n";
+  } else if (o.validation_status == "skipped") {
+    r << "Skipped (`--no-validate`): the " << o.validation.size() << " `validate:` point"
+      << (o.validation.size() == 1 ? " was" : "s were") << " not re-run over DDS:\n\n";
+    for (const auto& v : o.validation) r << "- " << v.label << "\n";
   } else {
-    r << "Each `validate:` point re-run through `dcalnet launch` (never cached: a DDS run is re-run every time). "
-         "Lockstep must equal the in-process point bit for bit; realtime adds the loop's own measured latency "
-         "to the emulated delay.\n\n";
-    r << "| point | mode | vendor | exit | identical | bounded | RMS e (in process → launched) | loop latency p50/p99 [µs] |\n|---|---|---|---|---|---|---|---|\n";
-    for (const auto& v : o.validation) {
-      const auto rms = [](const nlohmann::json& j) {
-        if (!j.is_object() || !j.contains("rms_e")) return std::string("—");
-        double m = 0;
-        for (const auto& x : j["rms_e"]) m = std::max(m, x.get<double>());
-        return g3(m);
-      };
-      const std::string lat = v.loop_latency.is_object() && v.loop_latency.contains("p50")
-                                  ? fmt::format("{:.0f} / {:.0f}", v.loop_latency.value("p50", 0.0), v.loop_latency.value("p99", 0.0))
-                                  : "—";
-      r << fmt::format("| {} | {} | {} | {} | {} | {} | {} → {} | {} |\n", v.point, v.mode, v.vendor, v.exit_code,
-                       v.mode == "lockstep" ? (v.identical ? "yes" : "**NO**") : "—",
-                       v.summary.is_object() ? (v.summary.value("bounded", false) ? "yes" : "no") : "—", rms(v.in_process),
-                       rms(v.summary), lat);
+    r << "Each `validate:` point: its in-process prediction computed, then re-run through `dcalnet launch` (never "
+         "cached: a DDS run is re-run every time). Lockstep must equal the in-process point bit for bit; realtime "
+         "adds the loop's own measured latency to the emulated delay.\n\n";
+    r << "| point | mode | vendor | status | exit | identical | bounded | RMS e (in process → launched) | loop latency p50/p99 [µs] |\n|---|---|---|---|---|---|---|---|---|\n";
+    const auto rms = [](const nlohmann::json& j) {
+      if (!j.is_object() || !j.contains("rms_e")) return std::string("—");
+      double m = 0;
+      for (const auto& x : j["rms_e"]) m = std::max(m, x.get<double>());
+      return g3(m);
+    };
+    for (const auto& pt : o.validation) {
+      r << fmt::format("| {} | in process | — | computed | — | — | {} | {} | — |\n", pt.label,
+                       pt.in_process.is_object() ? (pt.in_process.value("bounded", false) ? "yes" : "no") : "—",
+                       rms(pt.in_process));
+      for (const auto& v : pt.runs) {
+        const std::string lat = v.loop_latency.is_object() && v.loop_latency.contains("p50")
+                                    ? fmt::format("{:.0f} / {:.0f}", v.loop_latency.value("p50", 0.0),
+                                                  v.loop_latency.value("p99", 0.0))
+                                    : "—";
+        r << fmt::format("| {} | {} | {} | {}{} | {} | {} | {} | {} → {} | {} |\n", pt.label, v.mode, v.vendor,
+                         v.status, v.failure.empty() ? "" : ", **FAILED**: " + v.failure, v.exit_code,
+                         v.mode == "lockstep" ? (v.identical ? "yes" : "**NO**") : "—",
+                         v.summary.is_object() ? (v.summary.value("bounded", false) ? "yes" : "no") : "—",
+                         rms(pt.in_process), rms(v.summary), lat);
+      }
     }
   }
   r << "\n## Figures\n\n";

@@ -12,15 +12,28 @@
 namespace dcalnet::cli {
 
 struct ValidationRun {
-  std::string point;   ///< label
   std::string mode;    ///< "lockstep" | "realtime"
   std::string vendor;  ///< "cyclone" | "fastdds"
+  std::string status = "re-run";  ///< a DDS run is never cached: always re-run
   int exit_code = -1;
   bool identical = false;       ///< lockstep: timeseries.csv equal to the in-process run's
   nlohmann::json summary;       ///< the launched run's summary.json (null if none)
-  nlohmann::json in_process;    ///< the in-process prediction's summary.json
   nlohmann::json loop_latency;  ///< network.json loop_latency_us (realtime)
   std::filesystem::path dir;
+  /// Why this run counts as a failure of the study ("" = it does not): the launch failed (exit not
+  /// 0 completed / 3 diverged / 4 degraded), wrote no summary, or a lockstep run differs.
+  std::string failure;
+};
+
+/// One `validate:` point: its in-process prediction (computed here, with its timeseries.csv for the
+/// bit-for-bit comparison) and its runs over DDS, or "skipped" (--no-validate).
+struct ValidatePointOut {
+  study::Point point;
+  std::string label;
+  std::string status;          ///< "re-run" | "skipped"
+  nlohmann::json in_process;   ///< the in-process run's summary.json (null when skipped)
+  std::filesystem::path dir;   ///< validate/<name>/
+  std::vector<ValidationRun> runs;
 };
 
 struct StudyOutput {
@@ -30,7 +43,8 @@ struct StudyOutput {
   std::vector<study::PointResult> results;
   std::vector<std::string> hashes, divergence;
   std::vector<study::Margin> margins;
-  std::vector<ValidationRun> validation;
+  std::string validation_status = "none";  ///< "re-run" | "skipped" (--no-validate) | "none" (none in the sweep)
+  std::vector<ValidatePointOut> validation;
   struct Figure {
     std::string caption;
     std::filesystem::path file;  ///< relative to out
@@ -41,7 +55,9 @@ struct StudyOutput {
   double wall_s = 0.0;
 };
 
-void run_validation(StudyOutput& o, int jobs);
+/// Re-runs every `validate:` point (validate = true) or lists them as skipped; returns how many
+/// runs failed (see ValidationRun::failure).
+int run_validation(StudyOutput& o, bool validate);
 void draw_study_figures(StudyOutput& o, study::Evaluator& ev);
 void write_study_json(const StudyOutput& o);
 void write_study_report(const StudyOutput& o);

@@ -1,7 +1,8 @@
 # The in-process experiment runner (loop::run_lockstep, `dcalnet sim --experiment`) and the study:
 #   test_study       (label `unit`: no DDS; also run under ASan+UBSan)
 #   test_study_dds   (label `system`): the in-process run is byte-identical to `dcalnet launch
-#                    --mode lockstep` on every vendor set-up and link preset.
+#                    --mode lockstep` on every vendor set-up and link preset; a study's validate:
+#                    point is re-run over DDS and reported (--no-validate skips it and says so).
 add_executable(test_study test_lockstep_sim.cpp test_sweep.cpp)
 target_link_libraries(test_study PRIVATE dcalnet::study dcalnet::loop dcalnet::sim dcalnet::scenario dcalnet::experiment
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
@@ -13,7 +14,7 @@ gtest_discover_tests(test_study PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 if(DCALNET_BUILD_DDS)
   # The launch helpers of the system tests (tests/system/system_util.*) are reused as they are.
-  add_executable(test_study_dds test_identity.cpp ${PROJECT_SOURCE_DIR}/tests/system/system_util.cpp)
+  add_executable(test_study_dds test_identity.cpp test_validate.cpp ${PROJECT_SOURCE_DIR}/tests/system/system_util.cpp)
   target_include_directories(test_study_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/system)
   target_link_libraries(test_study_dds PRIVATE dcalnet::launcher_proc dcalnet::loop dcalnet::sim
     dcalnet::scenario nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
