@@ -376,6 +376,81 @@ void theorem_3(const Study& st, std::vector<Claim>& out) {
                        : fmt::format("unbounded: {} (of {} DCCL/DCAL runs).", list, n)});
 }
 
+/// The largest rise of V above its running minimum over [a, b], relative to V at a (V from `pick`).
+struct Rise {
+  double v_start = 0.0, v_end = 0.0, worst = 0.0, at = -1.0;
+  int points = 0;
+};
+template <class F>
+Rise rise_over(const RunResult& r, double a, double b, F pick) {
+  Rise out;
+  double running_min = 0.0;
+  for (const auto& p : r.trace) {
+    if (p.t < a || p.t > b) continue;
+    const double v = pick(p);
+    if (out.points++ == 0) {
+      out.v_start = running_min = v;
+    }
+    if (v - running_min > out.worst) {
+      out.worst = v - running_min;
+      out.at = p.t;
+    }
+    running_min = std::min(running_min, v);
+    out.v_end = v;
+  }
+  return out;
+}
+
+void theorem_4(const Study& st, std::vector<Claim>& out) {
+  // Theorems 3 and 4 along the runs without disturbances (case i): V (67) of DCAL and V (56) of
+  // DCCL must not rise while the load is constant (t < t_start of the ramp, and after t_end;
+  // DCCL's fixed Θ is the loaded arm's, so only after t_end). The runs are sampled-data with real
+  // Coulomb friction compensated by sign(x_v), so V may rise by a sampling floor: the tolerance is
+  // 1 % of V at the start of the window (a wrong sign in (55) or (66) raises V by O(V)).
+  const auto* D = st.find("case1-long/dcal");
+  if (!D) D = st.find("case1/dcal");
+  const auto* C = st.find("case1-long/dccl");
+  if (!C) C = st.find("case1/dccl");
+  if (!D) return;
+  const auto& sc = D->scenario;
+  const double t0 = sc.payload.t_start, t1 = sc.payload.t_end;
+  constexpr double kTol = 0.01;
+  std::string ev;
+  bool ok = true;
+  auto judge = [&](const StudyEntry& e, const char* v_name, double a, double b, auto pick) {
+    const Rise r = rise_over(e.result, a, b, pick);
+    if (r.points < 2) return;
+    const bool fine = r.worst <= kTol * r.v_start && e.result.bounded;
+    ok = ok && fine;
+    ev += fmt::format("{}{} V {} over [{}, {}] s: {} → {}, largest rise {} ({:.2g} % of the start{}){}",
+                      ev.empty() ? "" : "; ", e.key, v_name, g3(a), g3(b), g3(r.v_start), g3(r.v_end), g3(r.worst),
+                      r.v_start > 0 ? 100 * r.worst / r.v_start : 0.0,
+                      r.at >= 0 ? ", at t = " + g3(r.at) + " s" : std::string(), fine ? "" : " — RISES");
+  };
+  const double T = D->result.trace.empty() ? 0.0 : D->result.trace.back().t;
+  judge(*D, "(67)", 0.0, t0, [](const TracePoint& p) { return p.v.v67; });
+  judge(*D, "(67)", t1, T, [](const TracePoint& p) { return p.v.v67; });
+  if (C && !C->result.trace.empty())
+    judge(*C, "(56)", t1, C->result.trace.back().t, [](const TracePoint& p) { return p.v.v56; });
+  if (ev.empty()) return;
+  // The theorem's premise with numbers: Theorem 3's sufficient condition (b1–b3) for these gains.
+  const auto arm = sim::make_arm(sc);
+  const auto both = analysis::inertia_bounds(*arm, {arm->theta(0.0), arm->theta(sc.payload.mass)});
+  const auto traj = trajectory::make_trajectory(sc.trajectory, arm->dof());
+  const auto tb = analysis::theorem3_bounds(*arm, {arm->theta(0.0), arm->theta(sc.payload.mass)}, *traj,
+                                            std::min(sc.duration, 8.0), sc.gains, both.lambda_m, both.lambda_M);
+  ev += fmt::format(". The sufficient condition of Theorems 3/4 {} for these gains along case i (σ_v = {} against "
+                    "the {} it needs; σ_n = {} against {})",
+                    tb.holds ? "holds" : "does not hold", g3(sc.gains.sigma_v), g3(tb.sigma_v_needed),
+                    g3(sc.gains.sigma_n), g3(tb.sigma_n_needed));
+  out.push_back({"Theorem 4", "along DCAL's (and DCCL's) undisturbed runs V (67) (and (56)) does not increase",
+                 verdict(ok),
+                 ev + fmt::format(". The load is constant outside [{}, {}] s (while it ramps, Θ(t) moves and V "
+                                  "with it). Criterion: no rise above the running minimum larger than {:.0f} % of V "
+                                  "at the window's start (sampled data, friction compensated by sign(x_v)).",
+                                  g3(t0), g3(t1), 100 * kTol)});
+}
+
 void appendix_a(const Study& st, std::vector<Claim>& out) {
   const auto* D1 = st.find("case1-long/dcal");
   if (!D1) D1 = st.find("case1/dcal");
@@ -480,6 +555,7 @@ std::vector<Claim> evaluate_claims(const Study& s) {
   case_iii(s, out);
   theorem_1(s, out);
   theorem_3(s, out);
+  theorem_4(s, out);
   appendix_a(s, out);
   efficiency(s, out);
   return out;

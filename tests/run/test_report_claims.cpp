@@ -3,6 +3,7 @@
 // "does not hold" (no verdict or sentence is fixed text).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "report.hpp"
@@ -30,6 +31,26 @@ const Study& base() {
         e.result = sim::run(sc, law);
         s.entries.push_back(std::move(e));
       }
+    }
+    // Theorem 1's run (ECCL, true Θ, no Coulomb friction, e(0) != 0), and case i's long runs.
+    {
+      StudyEntry e;
+      e.group = "theorem1";
+      e.law = control::LawKind::ECCL;
+      e.key = "theorem1/eccl";
+      e.scenario = scenario::load_scenario(kDir / "theorem1.yaml");
+      e.result = sim::run(e.scenario, e.law);
+      s.entries.push_back(std::move(e));
+    }
+    for (auto law : {control::LawKind::ECAL, control::LawKind::DCAL}) {
+      StudyEntry e;
+      e.group = "case1-long";
+      e.law = law;
+      e.key = "case1-long/" + std::string(control::to_string(law));
+      e.scenario = scenario::load_scenario(kDir / "case1.yaml");
+      e.scenario.duration = 100.0;  // reproduce's default --long-case1
+      e.result = sim::run(e.scenario, law);
+      s.entries.push_back(std::move(e));
     }
     return s;
   }();
@@ -104,6 +125,110 @@ TEST(Claims, EcalUnstableCanFailAndTheorem3IsComputed) {
   const auto* t3 = find(cs, "Theorem 3's (delay-free, sufficient) condition");
   ASSERT_TRUE(t3);
   EXPECT_NE(t3->evidence.find("b1 = "), std::string::npos) << t3->evidence;
+}
+
+TEST(Claims, CaseIAlikeCanFail) {
+  Study s = base();
+  const auto cs0 = evaluate_claims(s);
+  const auto* ok = find(cs0, "ECAL and DCAL perform alike");
+  ASSERT_TRUE(ok);
+  // DCAL ending 20 % of |Θ| away from ECAL is not "alike".
+  auto& m = entry(s, "case1/dcal").result.metrics;
+  m.theta_final = entry(s, "case1/ecal").result.metrics.theta_final * 1.2;
+  const auto cs = evaluate_claims(s);
+  const auto* c = find(cs, "ECAL and DCAL perform alike");
+  EXPECT_EQ(c->verdict, "does not hold") << c->evidence;
+}
+
+TEST(Claims, CaseIErrorsAndEstimatesConvergeCanFail) {
+  Study s = base();
+  {
+    const auto cs = evaluate_claims(s);
+    const auto* c = find(cs, "position and velocity errors converge to zero");
+    const auto* t = find(cs, "the estimates converge to the true values");
+    ASSERT_TRUE(c && t);
+    EXPECT_EQ(c->verdict, "holds") << c->evidence;
+    EXPECT_EQ(t->verdict, "holds") << t->evidence;
+  }
+  // Errors that do not fall over the long run (last 4 s as large as 8–12 s): "converge" fails.
+  auto& el = entry(s, "case1-long/ecal").result;
+  for (auto& p : el.trace) p.e_norm = 0.1;
+  for (auto& p : entry(s, "case1-long/dcal").result.trace) p.e_norm = 0.1;
+  el.metrics.theta_err_final = 0.5 * el.metrics.theta_true_final.norm();  // 50 % off Θ at the end
+  const auto cs = evaluate_claims(s);
+  const auto* c = find(cs, "position and velocity errors converge to zero");
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->verdict, "does not hold") << c->evidence;
+  const auto* t = find(cs, "the estimates converge to the true values");
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->verdict, "does not hold") << t->evidence;
+}
+
+TEST(Claims, Theorem1HoldsAndCanFail) {
+  Study s = base();
+  const auto cs0 = evaluate_claims(s);
+  const auto* ok = find(cs0, "decays at least as e^{−γt}");
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->verdict, "holds") << ok->evidence;
+  // V that decays at half the rate γ of (30): the bound V(0)e^{−γt} is broken.
+  auto& r = entry(s, "theorem1/eccl").result;
+  const double V0 = r.trace.front().v.v24;
+  for (auto& p : r.trace) p.v.v24 = V0 * std::exp(-0.5 * r.gamma * p.t);
+  const auto cs1 = evaluate_claims(s);
+  const auto* c = find(cs1, "decays at least as e^{−γt}");
+  EXPECT_EQ(c->verdict, "does not hold") << c->evidence;
+}
+
+TEST(Claims, AppendixAHoldsAndCanFail) {
+  Study s = base();
+  const auto cs0 = evaluate_claims(s);
+  const auto* ok = find(cs0, "persistent excitation of W_d (A.3)");
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->verdict, "holds") << ok->evidence;
+  // Case i without excitation (α = 0 somewhere in the run): P.E. cannot be what made Θ̃ → 0.
+  entry(s, "case1-long/dcal").result.summary["pe_index"]["min_full_window"] = 0.0;
+  const auto cs1 = evaluate_claims(s);
+  const auto* c = find(cs1, "persistent excitation of W_d (A.3)");
+  EXPECT_EQ(c->verdict, "does not hold") << c->evidence;
+}
+
+TEST(Claims, Theorem4IsJudgedFromVAndCanGoEitherWay) {
+  Study s = base();
+  const auto cs0 = evaluate_claims(s);
+  const auto* c0 = find(cs0, "V (67) (and (56)) does not increase");
+  ASSERT_TRUE(c0);
+  // Each window's numbers are in the evidence (before the load ramp and after it; this study's
+  // case1/dccl ends at 8 s, so it has no window of its own).
+  EXPECT_NE(c0->evidence.find("case1-long/dcal V (67) over [0, 4] s"), std::string::npos) << c0->evidence;
+  EXPECT_NE(c0->evidence.find("case1-long/dcal V (67) over [8, 100] s"), std::string::npos) << c0->evidence;
+  auto& r = entry(s, "case1-long/dcal").result;
+  auto& c = entry(s, "case1/dccl").result;
+  // V made non-increasing (its running minimum) in every window: holds.
+  auto flatten = [](sim::RunResult& run, double analysis::LyapunovValues::*v) {
+    double m = 1e300;
+    bool after = false;
+    for (auto& p : run.trace) {
+      if (p.t > 4.0 && p.t < 8.0) continue;  // the load ramp: not judged
+      if (!after && p.t >= 8.0) {
+        after = true;
+        m = 1e300;
+      }
+      m = std::min(m, p.v.*v);
+      p.v.*v = m;
+    }
+  };
+  flatten(r, &analysis::LyapunovValues::v67);
+  flatten(c, &analysis::LyapunovValues::v56);
+  const auto cs1 = evaluate_claims(s);
+  const auto* c1 = find(cs1, "V (67) (and (56)) does not increase");
+  EXPECT_EQ(c1->verdict, "holds") << c1->evidence;
+  // A V (67) that climbs 10 % a second after the load ramp (what a wrong sign in (66) does): does not hold.
+  for (auto& p : r.trace)
+    if (p.t > 8.0) p.v.v67 *= 1.0 + 0.1 * (p.t - 8.0);
+  const auto cs2 = evaluate_claims(s);
+  const auto* c2 = find(cs2, "V (67) (and (56)) does not increase");
+  EXPECT_EQ(c2->verdict, "does not hold") << c2->evidence;
+  EXPECT_NE(c2->evidence.find("RISES"), std::string::npos) << c2->evidence;
 }
 
 }  // namespace
