@@ -398,7 +398,9 @@ void draw_study_figures(StudyOutput& o, study::Evaluator& ev) {
         const fs::path png = figs / fmt::format("t_diverge_{}.png", cn);
         const std::string s = term + "set output '" + png.string() + "'\n" +
                               fmt::format("set title '{}: time to divergence (loss 0)'\nset xlabel 'total loop delay [control periods]'\n"
-                                          "set ylabel 't_{{diverge}} [s]'\nset grid\nset logscale y\n", cn) +
+                                          "set ylabel 't_{{diverge}} [s]'\nset grid\nset logscale y\n"
+                                          "set xrange [{}:{}]\n",  // the grid's delays, even if one diverges
+                                          cn, delays.front() - 0.5, delays.back() + 0.5) +
                               "plot " + plot + "\nunset output\n";
         if (run_gnuplot(data / fmt::format("t_diverge_{}.gp", cn), s))
           o.figures.push_back({fmt::format("{}: time to divergence against delay", cn), rel(png)});
