@@ -3,13 +3,18 @@
 // command line and the figures hook (the same gnuplot figures as `dcalnet sim`).
 #include <spdlog/spdlog.h>
 
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <vector>
 #include <string>
 
 #include "core/exit_codes.hpp"
+#include "dds/topics.hpp"
 #include "figures.hpp"
 #include "hosts/hosted_launch.hpp"
 #include "launcher/launcher.hpp"
@@ -34,7 +39,115 @@ struct LaunchArgs {
   bool no_figures = false;
   bool no_progress = false;
   std::string hosts;
+  // --watch [ADDR] / --record [FILE] / --linger S: programs that accompany the run
+  std::optional<std::string> watch, record;
+  double linger = 0.0;
 };
+
+/// The topics the enabled services write, which a recorder must have matched before Start so
+/// that it records from the first step (the launcher's own experiment_control is transient-local).
+std::string writer_topics(const experiment::Experiment& e) {
+  std::string out = std::string(dds::topics::heartbeat.name);
+  const auto add = [&](std::string_view t) { out += ","; out += t; };
+  for (const auto& p : e.processes) {
+    if (!p.enabled) continue;
+    if (p.name == "plant") add(dds::topics::joint_state.name), add(dds::topics::plant_truth.name), add(dds::topics::applied_torque.name);
+    if (p.name == "controller") add(dds::topics::torque_command.name), add(dds::topics::param_estimate.name);
+    if (p.name == "planner") add(dds::topics::dcal_table.name);
+    if (p.name == "monitor") add(dds::topics::adaptation_status.name);
+  }
+  return out;
+}
+
+/// --watch / --record: a `dcalnet watch` and a `dcalnet record` started with the run (after every
+/// service is Ready, before Start; stopped after the services). They read the run folder's
+/// resolved experiment.yaml (its domains, vendor, QoS and transport files). Start waits until
+/// the recorder has matched the step topics' writers and the watcher is listening; the URLs are
+/// printed then. Returns false (after an error message) on bad input.
+bool add_accompanying(const LaunchArgs& a, launcher::LaunchOptions& o) {
+  if (!a.watch && !a.record) {
+    if (a.linger > 0.0) spdlog::warn("launch: --linger without --watch or --record does nothing");
+    return true;
+  }
+  experiment::Experiment e;
+  try {
+    e = launcher::resolve(o);
+  } catch (const std::exception& err) {
+    spdlog::error("{}", err.what());
+    return false;
+  }
+  if (o.out.empty()) o.out = launcher::default_out(e.name);
+  const std::filesystem::path out = std::filesystem::absolute(o.out).lexically_normal();
+  o.out = out;
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) {
+    spdlog::error("launch: cannot find this program (/proc/self/exe: {})", ec.message());
+    return false;
+  }
+  const std::string exp = (out / "experiment.yaml").string();  // written by the launcher before any child
+  const auto ready_file = std::make_shared<std::filesystem::path>();
+  const auto ports_file = std::make_shared<std::filesystem::path>();
+  if (a.record) {
+    const std::filesystem::path file =
+        a.record->empty() ? out / "run.mcap" : std::filesystem::absolute(*a.record).lexically_normal();
+    if (!file.has_filename() || std::filesystem::is_directory(file, ec)) {
+      spdlog::error("launch: --record = '{}': not a file name", *a.record);
+      return false;
+    }
+    *ready_file = out / "logs" / "record.ready";
+    std::filesystem::remove(*ready_file, ec);
+    o.extra_children.push_back({"record",
+                                {self.string(), "record", "--experiment", exp, "--out", file.string(), "--stats-out",
+                                 (out / "recording.json").string(), "--ready-file", ready_file->string(),
+                                 "--wait-writers", writer_topics(e)},
+                                out / "logs" / "record.log",
+                                {}});
+    spdlog::info("launch: recording every topic into {} (loss report: recording.json)", file.string());
+  }
+  if (a.watch) {
+    const std::string addr = a.watch->empty() ? "127.0.0.1:8080" : *a.watch;
+    *ports_file = out / "watch.json";
+    std::filesystem::remove(*ports_file, ec);
+    std::vector<std::string> argv{self.string(), "watch", "--experiment", exp, "--http", addr, "--ports-file",
+                                  ports_file->string()};
+    // the Foxglove endpoint beside the dashboard: same host, port + 1 (any free one with port 0)
+    const auto colon = addr.rfind(':');
+    if (colon != std::string::npos) {
+      const std::string host = addr.substr(0, colon), port = addr.substr(colon + 1);
+      int p = -1;
+      try {
+        p = std::stoi(port);
+      } catch (const std::exception&) {
+      }
+      if (p < 0 || p > 65535) {
+        spdlog::error("launch: --watch = '{}': expected HOST:PORT (port 0..65535)", addr);
+        return false;
+      }
+      argv.insert(argv.end(), {"--foxglove", host + ":" + std::to_string(p == 0 ? 0 : p + 1)});
+      if (host != "127.0.0.1" && host != "localhost" && host != "::1") argv.push_back("--allow-remote");
+    }
+    o.extra_children.push_back({"watch", argv, out / "logs" / "watch.log", {}});
+  }
+  o.extra_linger_s = a.linger;
+  o.extra_ready = [ready_file, ports_file, printed = std::make_shared<bool>(false)] {
+    std::error_code ec2;
+    if (!ready_file->empty() && !std::filesystem::exists(*ready_file, ec2)) return false;
+    if (!ports_file->empty()) {
+      if (!std::filesystem::exists(*ports_file, ec2)) return false;
+      if (!*printed) {
+        const auto urls = nlohmann::json::parse(std::ifstream(*ports_file), nullptr, false);
+        if (urls.is_object()) {
+          std::printf("dashboard: %s\nfoxglove:  %s\n", urls.value("dashboard", "?").c_str(), urls.value("foxglove", "?").c_str());
+          std::fflush(stdout);
+        }
+        *printed = true;
+      }
+    }
+    return true;
+  };
+  return true;
+}
 
 int run(const LaunchArgs& a) {
   launcher::LaunchOptions o;
@@ -76,6 +189,7 @@ int run(const LaunchArgs& a) {
     }
     hosted->install(o);
   }
+  if (!add_accompanying(a, o)) return kExitBadInput;
   return launcher::run_launch(o);
 }
 }  // namespace
@@ -113,6 +227,14 @@ void register_launch(CLI::App& root, Registry& reg) {
   sub->add_option("--hosts", a->hosts,
                   "run the services on the hosts of this file (deploy/hosts/netns-3.yaml: network namespaces "
                   "made and removed around the run; ssh hosts: real machines)");
+  sub->add_option("--watch", a->watch,
+                  "serve the live dashboard (HOST:PORT, default 127.0.0.1:8080; Foxglove on PORT+1) with the run; "
+                  "prints both URLs")
+      ->expected(0, 1);
+  sub->add_option("--record", a->record, "record every topic to this MCAP file (default <run folder>/run.mcap)")
+      ->expected(0, 1);
+  sub->add_option("--linger", a->linger, "after the run, keep --watch serving this many seconds [s]")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-figures", a->no_figures, "do not draw the PNG figures");
   sub->add_flag("--no-progress", a->no_progress, "no progress line");
   sub->footer(std::string(kExitCodeHelp) +

@@ -20,6 +20,8 @@
 #include <csignal>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <set>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -42,6 +44,8 @@ struct Options {
   std::filesystem::path out, stats_out;
   std::string compression = "none";
   double duration_s = 0.0, flush_s = 1.0;
+  std::filesystem::path ready_file;
+  std::vector<std::string> wait_writers;
 };
 
 std::uint64_t now_ns() {
@@ -100,8 +104,31 @@ int run(const Options& o) {
   spdlog::info("recording {} topics (domains control {}, telemetry {}, {}) into {}", topics.size(), tap_opt.control_domain,
                tap_opt.telemetry_domain, dds::to_string(tap_opt.backend), o.out.string());
   const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& w : o.wait_writers)
+    if (!index.count(w)) throw std::invalid_argument("--wait-writers: '" + w + "' is not a recorded topic (dcalnet topic list)");
+  // --ready-file: written once every --wait-writers topic has matched a writer, so that whoever
+  // starts the run (launch --record) can wait for it and nothing of the first steps is missed.
+  // Matching is seen on the reader's side first; the writers see this reader in the same
+  // discovery exchange, a few ms apart: a settle of 0.2 s covers that on loopback.
+  bool ready_written = o.ready_file.empty();
+  std::optional<std::chrono::steady_clock::time_point> all_matched;
+  const auto check_ready = [&] {
+    if (ready_written) return;
+    std::set<std::string> missing(o.wait_writers.begin(), o.wait_writers.end());
+    for (const auto& tt : tap.topics())
+      if (tt.matched_writers > 0) missing.erase(std::string(tt.topic->name));
+    if (!missing.empty()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!all_matched) all_matched = now;
+    if (now - *all_matched < std::chrono::milliseconds(200)) return;
+    const auto tmp = o.ready_file.string() + ".tmp";
+    std::ofstream(tmp) << "ready\n";
+    std::filesystem::rename(tmp, o.ready_file);
+    ready_written = true;
+  };
   while (!g_stop) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    check_ready();
+    std::this_thread::sleep_for(std::chrono::milliseconds(ready_written ? 100 : 10));
     for (const auto& tt : tap.topics()) rec.set_dds_lost(index.at(std::string(tt.topic->name)), tt.sample_lost);
     if (o.duration_s > 0 && std::chrono::steady_clock::now() - t0 >= std::chrono::duration<double>(o.duration_s)) break;
   }
@@ -134,6 +161,10 @@ void register_record(CLI::App& root, Registry& reg) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app->add_option("--stats-out", o->stats_out, "also write the loss report as JSON to this file");
+  app->add_option("--ready-file", o->ready_file,
+                  "create this file once every --wait-writers topic has a matched writer (for a launcher)");
+  app->add_option("--wait-writers", o->wait_writers, "topics (comma-separated) --ready-file waits for")
+      ->delimiter(',');
   reg.push_back({app, [o] {
                    std::signal(SIGINT, on_signal);
                    std::signal(SIGTERM, on_signal);

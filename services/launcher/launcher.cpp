@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
 #include <cctype>
 #include <atomic>
 #include <chrono>
@@ -556,6 +557,16 @@ void Run::start_extra_children() {
 }
 
 void Run::stop_extra_children() {
+  if (o_.extra_linger_s > 0.0 && *outcome_ != Outcome::Interrupted &&
+      std::any_of(extra_.begin(), extra_.end(), [](const auto& c) { return c->running() && !c->poll(); })) {
+    spdlog::info("launch: run over; the accompanying programs keep running {:.0f} s (--linger; Ctrl-C ends it)",
+                 o_.extra_linger_s);
+    const auto end = Clock::now() + std::chrono::duration<double>(o_.extra_linger_s);
+    const int sig0 = g_signals.load(std::memory_order_relaxed);
+    while (Clock::now() < end && g_signals.load(std::memory_order_relaxed) == sig0 &&
+           std::any_of(extra_.begin(), extra_.end(), [](const auto& c) { return c->running() && !c->poll(); }))
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   // SIGINT first: a recorder closes its file, a viewer finishes; then the services' graces.
   for (const auto& c : extra_)
     if (c->running()) c->signal_group(SIGINT);
@@ -637,6 +648,14 @@ int Run::execute() {
                                  [](const auto& p) { return p.enabled; }),
                    discovery_s_);
       start_extra_children();
+      if (o_.extra_ready && !extra_.empty()) {
+        const double t_ready = seconds_since(t0_);
+        const auto ready_or_deadline = [&] { return o_.extra_ready() || seconds_since(t0_) - t_ready > discovery_deadline; };
+        if (wait_until(ready_or_deadline, std::numeric_limits<double>::infinity(), "extra children") && !o_.extra_ready())
+          spdlog::warn("launch: the accompanying programs not ready after {:.1f} s: Start anyway", discovery_deadline);
+      }
+    }
+    if (!outcome_ && discovery_s_ >= 0.0) {
       write_control(dds::ExperimentCommand::Start);
       start_s_ = seconds_since(t0_);
       last_plant_change_s_ = start_s_;
@@ -675,8 +694,10 @@ int Run::execute() {
   if (bar_drawn_) std::fputc('\n', stderr), bar_drawn_ = false;
 
   if (o_.before_stop) o_.before_stop(tick());
-  stop_extra_children();
   stop_everything(*outcome_ == Outcome::Completed || *outcome_ == Outcome::Interrupted);
+  // The accompanying programs after the services: a recorder gets the last samples and the final
+  // states, a viewer shows them (and keeps them extra_linger_s unless interrupted).
+  stop_extra_children();
   close_dds();
   shm_removed_ = clean_fastdds_shm(shm_before_);
   if (!shm_removed_.empty())
@@ -864,7 +885,8 @@ experiment::Experiment resolve(const LaunchOptions& o) {
 
 std::vector<std::string> run_folder_entries() {
   return {"launcher.json", "experiment.yaml", "timeseries.csv", "analysis.csv", "summary.json",
-          "scenario.yaml", "network.json", "timeseries.csv.partial", "analysis.csv.partial", "logs"};
+          "scenario.yaml", "network.json", "timeseries.csv.partial", "analysis.csv.partial", "logs",
+          "run.mcap", "recording.json", "watch.json"};
 }
 
 std::string preflight(const LaunchOptions& o, const experiment::Experiment& e, const fs::path& out,

@@ -90,6 +90,13 @@ struct LaunchOptions {
   /// is Ready, before Start; at the end SIGINT, then SIGTERM and SIGKILL after the grace periods;
   /// never restarted, and their failure does not fail the run (reported in launcher.json "extra").
   std::vector<SpawnSpec> extra_children;
+  /// Start waits (stepping, at most discovery_timeout_s, then a warning and Start anyway) until
+  /// this says the extra children are ready (e.g. a recorder's readers matched the writers, so
+  /// that it records from the first step). Unset: no wait.
+  std::function<bool()> extra_ready;
+  /// After the services stopped, the extra children keep running this long before their SIGINT
+  /// (`launch --linger S`: the dashboard shows the final state); a Ctrl-C ends the wait.
+  double extra_linger_s = 0.0;
 };
 
 /// The log levels every service accepts (--service-log-level is checked against them up front).
