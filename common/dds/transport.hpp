@@ -21,6 +21,11 @@ struct TransportConfig {
   bool shared_memory = false;  ///< Fast DDS SHM transport (segments cleaned on exit/start)
   int max_participants_per_host = 32;  ///< Cyclone MaxAutoParticipantIndex, Fast maxInitialPeersRange
   bool honour_user_config = true;      ///< respect CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE
+  /// Socket receive buffer to request [bytes] (0 = the vendor's default: Cyclone asks 1 MiB, Fast
+  /// DDS the OS default). Not a transport-file key: a tool sets it for its own participants (the
+  /// recorder, so that a burst does not overflow the kernel buffer: UdpRcvbufErrors). The kernel
+  /// grants at most net.core.rmem_max; both vendors accept what they get.
+  int socket_receive_buffer_bytes = 0;
 };
 
 /// A bad transport file: "file:line: transport.<key> = 'value': reason" (a config::Error).

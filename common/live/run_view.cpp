@@ -114,6 +114,8 @@ void RunView::new_run_if_restarted(double t) {
     alarm_text_.clear();
     alarm_log_ = json::array();
     last_ = json::object();
+    ids_ = {};
+    last_q_.clear(), last_e_.clear(), last_ev_.clear(), last_theta_hat_.clear(), last_theta_.clear();
     latest_t_ = t;
     ++runs_;
     touch();
@@ -122,27 +124,30 @@ void RunView::new_run_if_restarted(double t) {
 }
 
 void RunView::on_sample(const std::string& topic, const json& m, double wall_s) {
-  ++samples_[topic];
+  // the 1 kHz topics are counted by their typed handlers (hot_), the others here
+  if (topic != "dcalnet/joint_state" && topic != "dcalnet/torque_command" && topic != "dcalnet/applied_torque" &&
+      topic != "dcalnet/param_estimate" && topic != "dcalnet/plant_truth")
+    ++samples_[topic];
   try {
-    if (topic == "dcalnet/joint_state") on_state(m);
-    else if (topic == "dcalnet/dcal_table") on_table(m);
-    else if (topic == "dcalnet/torque_command") on_command(m, false);
-    else if (topic == "dcalnet/applied_torque") on_command(m, true);
-    else if (topic == "dcalnet/param_estimate") {
-      const double t = num(m, "t");
-      new_run_if_restarted(t);
+    if (topic == "dcalnet/joint_state") {
+      const auto q = vec(m, "q"), qd = vec(m, "qd");
+      on_joint_state(u64(m, "seq"), num(m, "plant_time"), m.value("send_stamp_ns", std::int64_t{0}), q, qd);
+    } else if (topic == "dcalnet/dcal_table") {
+      on_table(m);
+    } else if (topic == "dcalnet/torque_command" || topic == "dcalnet/applied_torque") {
+      const bool applied = topic == "dcalnet/applied_torque";
+      const auto tau = vec(m, "tau");
+      const std::uint64_t seq = u64(m, "seq"), state_seq = applied ? seq : u64(m, "state_seq");
+      on_command(seq, state_seq, m.value("send_stamp_ns", std::int64_t{0}), tau, applied);
+    } else if (topic == "dcalnet/param_estimate") {
       const auto th = vec(m, "theta_hat");
-      for (std::size_t i = 0; i < th.size(); ++i) store_.add(s(idx("theta_hat", i), "theta", idx("Θ̂", i), ""), t, th[i]);
-      last_["theta_hat"] = th;
-      last_["theta_hat_t"] = t;
-      last_["law"] = str(m, "law", "");
-    } else if (topic == "dcalnet/plant_truth") {
       const double t = num(m, "t");
-      new_run_if_restarted(t);
-      const auto th = vec(m, "theta");
-      for (std::size_t i = 0; i < th.size(); ++i) store_.add(s(idx("theta", i), "theta", idx("Θ", i), ""), t, th[i]);
-      store_.add(s("payload", "payload", "m_L", "kg"), t, num(m, "payload_mass"));
-      last_["theta"] = th;
+      on_estimate(t, th, str(m, "law", ""));
+    } else if (topic == "dcalnet/plant_truth") {
+      const auto th = vec(m, "theta"), q = vec(m, "q"), qd = vec(m, "qd");
+      const double t = num(m, "t"), payload = num(m, "payload_mass");
+      if (qd.size() != q.size()) throw Malformed("qd");
+      on_truth(t, th, payload, q, qd);
     } else if (topic == "dcalnet/adaptation_status") {
       const double t = num(m, "t");
       new_run_if_restarted(t);
@@ -220,52 +225,86 @@ void RunView::on_table(const json& m) {
   for (std::size_t r = 0; r < rows; ++r) have_row_[first + r] = true;
 }
 
-void RunView::on_state(const json& m) {
-  const std::uint64_t seq = u64(m, "seq");
-  const double t = num(m, "plant_time");
+std::size_t RunView::cached(Ids& ids, std::size_t i, const char* name, const char* group, const char* label,
+                            const char* label_suffix, const char* unit) {
+  if (i >= ids.size()) ids.resize(i + 1, kNoSeries);
+  if (ids[i] == kNoSeries) ids[i] = s(idx(name, i), group, idx(label, i, label_suffix), unit);
+  return ids[i];
+}
+
+void RunView::on_joint_state(std::uint64_t seq, double t, std::int64_t stamp_ns, std::span<const double> q,
+                             std::span<const double> qd) {
+  ++hot_[0];
   new_run_if_restarted(t);
-  const auto q = vec(m, "q"), qd = vec(m, "qd");
-  states_[seq % states_.size()] = {seq, t, m.value("send_stamp_ns", std::int64_t{0})};
-  for (std::size_t i = 0; i < q.size(); ++i) store_.add(s(idx("q", i), "q", idx("q", i), "rad"), t, q[i]);
-  last_["t"] = t;
-  last_["q"] = q;
-  last_["stamp_ns"] = states_[seq % states_.size()].stamp_ns;  // the plant's write time (sample-to-screen delay)
-  if (row_period_ > 0.0 && n_ == q.size() && qd.size() == q.size()) {
-    const auto row = static_cast<std::size_t>(std::llround(t / row_period_));
-    if (row < have_row_.size() && have_row_[row]) {
-      std::vector<double> e(n_), ev(n_);
-      for (std::size_t i = 0; i < n_; ++i) {
-        const double xd = xd_[row * n_ + i], vd = vd_[row * n_ + i];
-        store_.add(s(idx("q_d", i), "q", idx("q_d", i), "rad"), t, xd);
-        e[i] = q[i] - xd;
-        ev[i] = qd[i] - vd;
-        store_.add(s(idx("e", i), "e", idx("e", i), "rad"), t, e[i]);
-        store_.add(s(idx("ev", i), "ev", idx("e_v", i), "rad/s"), t, ev[i]);
-      }
-      last_["e"] = e;
-    }
+  states_[seq % states_.size()] = {seq, t, stamp_ns};
+  for (std::size_t i = 0; i < q.size(); ++i) store_.add(cached(ids_.q, i, "q", "q", "q", "", "rad"), t, q[i]);
+  last_q_.assign(q.begin(), q.end());
+  last_t_ = t;
+  last_stamp_ns_ = stamp_ns;  // the plant's write time (sample-to-screen delay)
+  (void)qd;  // measured velocity: e_v comes from the true state (on_truth)
+  if (const auto row = table_row(t, q.size()))
+    for (std::size_t i = 0; i < n_; ++i) store_.add(cached(ids_.qd_des, i, "q_d", "q", "q_d", "", "rad"), t, xd_[*row * n_ + i]);
+}
+
+std::optional<std::size_t> RunView::table_row(double t, std::size_t n) const {
+  if (!(row_period_ > 0.0) || n != n_) return std::nullopt;
+  const auto row = static_cast<std::size_t>(std::llround(t / row_period_));
+  if (row >= have_row_.size() || !have_row_[row]) return std::nullopt;
+  return row;
+}
+
+void RunView::on_estimate(double t, std::span<const double> theta_hat, const std::string& law) {
+  ++hot_[1];
+  new_run_if_restarted(t);
+  for (std::size_t i = 0; i < theta_hat.size(); ++i)
+    store_.add(cached(ids_.theta_hat, i, "theta_hat", "theta", "Θ̂", "", ""), t, theta_hat[i]);
+  last_theta_hat_.assign(theta_hat.begin(), theta_hat.end());
+  last_theta_hat_t_ = t;
+  if (law != last_law_) last_law_ = law;
+}
+
+void RunView::on_truth(double t, std::span<const double> theta, double payload_mass, std::span<const double> q,
+                       std::span<const double> qd) {
+  // The true (undisturbed) state: what the monitor's timeseries.csv and the paper's figures call
+  // e and e_v. joint_state carries the *measured* q, q̇, which in case ii include the measurement
+  // disturbances d_p, d_v (±0.5 rad, ±1 rad/s): an error from it is a band of sensor noise.
+  ++hot_[2];
+  new_run_if_restarted(t);
+  for (std::size_t i = 0; i < theta.size(); ++i) store_.add(cached(ids_.theta, i, "theta", "theta", "Θ", "", ""), t, theta[i]);
+  if (ids_.payload == kNoSeries) ids_.payload = s("payload", "payload", "m_L", "kg");
+  store_.add(ids_.payload, t, payload_mass);
+  last_theta_.assign(theta.begin(), theta.end());
+  for (std::size_t i = 0; i < q.size(); ++i) store_.add(cached(ids_.q_true, i, "q_true", "q", "q", " true", "rad"), t, q[i]);
+  const auto row = table_row(t, q.size());
+  if (!row || qd.size() != q.size()) return;
+  last_e_.resize(n_);
+  last_ev_.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    last_e_[i] = q[i] - xd_[*row * n_ + i];
+    last_ev_[i] = qd[i] - vd_[*row * n_ + i];
+    store_.add(cached(ids_.e, i, "e", "e", "e", "", "rad"), t, last_e_[i]);
+    store_.add(cached(ids_.ev, i, "ev", "ev", "e_v", "", "rad/s"), t, last_ev_[i]);
   }
 }
 
-void RunView::on_command(const json& m, bool applied) {
-  const std::uint64_t key = applied ? u64(m, "seq") : u64(m, "state_seq");
-  const auto tau = vec(m, "tau");
+void RunView::on_command(std::uint64_t seq, std::uint64_t state_seq, std::int64_t stamp_ns, std::span<const double> tau,
+                         bool applied) {
+  ++hot_[applied ? 4 : 3];
+  const std::uint64_t key = applied ? seq : state_seq;
   const StateStamp& st = states_[key % states_.size()];
   if (st.seq != key) return;  // its state was not seen (yet): no time to put it at
   for (std::size_t i = 0; i < tau.size(); ++i) {
-    if (applied) store_.add(s(idx("tau", i), "tau", idx("τ", i, " applied"), "N·m"), st.t, tau[i]);
-    else store_.add(s(idx("tau_cmd", i), "tau", idx("τ", i, " commanded"), "N·m"), st.t, tau[i]);
+    if (applied) store_.add(cached(ids_.tau, i, "tau", "tau", "τ", " applied", "N·m"), st.t, tau[i]);
+    else store_.add(cached(ids_.tau_cmd, i, "tau_cmd", "tau", "τ", " commanded", "N·m"), st.t, tau[i]);
   }
-  if (!applied && st.stamp_ns != 0) {
-    const std::int64_t stamp = m.value("send_stamp_ns", std::int64_t{0});
-    if (stamp != 0) {
-      const double us = static_cast<double>(stamp - st.stamp_ns) * 1e-3;
-      store_.add(s("latency_us", "latency", "state→command", "µs"), st.t, us);
-      latency_recent_.push(us);
-      hist_.add(us);
-      ++latency_n_;
-      latency_max_ = std::max(latency_max_, us);
-    }
+  if (!applied && st.stamp_ns != 0 && stamp_ns != 0) {
+    const double us = static_cast<double>(stamp_ns - st.stamp_ns) * 1e-3;
+    if (ids_.latency == kNoSeries) ids_.latency = s("latency_us", "latency", "state→command", "µs");
+    store_.add(ids_.latency, st.t, us);
+    latency_recent_.push(us);
+    hist_.add(us);
+    ++latency_n_;
+    latency_max_ = std::max(latency_max_, us);
   }
 }
 
@@ -294,12 +333,29 @@ json RunView::state() const {
   for (const auto& [k, v] : malformed_) mal[k] = v;
   json counts = json::object();
   for (const auto& [k, v] : samples_) counts[k] = v;
+  static const char* kHot[] = {"dcalnet/joint_state", "dcalnet/param_estimate", "dcalnet/plant_truth",
+                               "dcalnet/torque_command", "dcalnet/applied_torque"};
+  for (std::size_t i = 0; i < hot_.size(); ++i)
+    if (hot_[i]) counts[kHot[i]] = counts.value(kHot[i], std::uint64_t{0}) + hot_[i];
+  json last = last_;
+  if (!last_q_.empty()) {
+    last["t"] = last_t_;
+    last["q"] = last_q_;
+    last["stamp_ns"] = last_stamp_ns_;
+  }
+  if (!last_e_.empty()) last["e"] = last_e_, last["ev"] = last_ev_;
+  if (!last_theta_hat_.empty()) {
+    last["theta_hat"] = last_theta_hat_;
+    last["theta_hat_t"] = last_theta_hat_t_;
+    last["law"] = last_law_;
+  }
+  if (!last_theta_.empty()) last["theta"] = last_theta_;
   return {{"experiment", experiment_},
           {"services", services_},
           {"links", links_},
           {"alarms", {{"mask", alarms_}, {"text", alarm_text_}, {"log", alarm_log_}}},
           {"latency", lat},
-          {"last", last_},
+          {"last", last},
           {"t", latest_t_},
           {"samples", counts},
           {"malformed", mal},

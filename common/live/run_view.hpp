@@ -2,10 +2,12 @@
 // RunView: what the dashboard shows of one run, rebuilt from the topics' samples as JSON (field
 // names as in dds/messages.hpp). Pure: the watcher feeds it from DDS, tests from hand-made JSON.
 //
-//   joint_state      → q_i (measured), q_d,i, e_i = q_i − q_d,i, e_v,i = q̇_i − q̇_d,i (desired from
-//                      the DCAL table rows at the state's plant time), state→command latency
+//   joint_state      → q_i (measured: with the scenario's measurement disturbances), q_d,i (the
+//                      DCAL table row at the state's plant time), state→command latency
 //   dcal_table       → the desired trajectory rows (x_d, ẋ_d) by row index
-//   param_estimate   → Θ̂_i;   plant_truth → Θ_i(t), payload
+//   param_estimate   → Θ̂_i
+//   plant_truth      → Θ_i(t), payload, the true q_i, and e_i = q_i − q_d,i, e_v,i = q̇_i − q̇_d,i from
+//                      the true (undisturbed) state, as the monitor's timeseries.csv and the paper
 //   adaptation_status→ V, |Θ̃|, PE index, drift; alarms (bitmask + text), each newly raised one logged
 //   torque_command   → τ_cmd,i at the answered state's time; latency = command stamp − state stamp
 //   applied_torque   → τ_i (what the plant applied)
@@ -16,6 +18,8 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -41,6 +45,17 @@ class RunView {
 
   /// One sample of `topic`; `wall_s` is the viewer's clock (for "last seen").
   void on_sample(const std::string& topic, const nlohmann::json& msg, double wall_s);
+
+  // The 1 kHz topics, typed (the watcher's hot path: no JSON per sample); on_sample reads the
+  // same fields from JSON and calls these.
+  void on_joint_state(std::uint64_t seq, double plant_time, std::int64_t send_stamp_ns, std::span<const double> q,
+                      std::span<const double> qd);
+  /// torque_command (applied = false: keyed by state_seq) or applied_torque (keyed by its seq).
+  void on_command(std::uint64_t seq, std::uint64_t state_seq, std::int64_t send_stamp_ns, std::span<const double> tau,
+                  bool applied);
+  void on_estimate(double t, std::span<const double> theta_hat, const std::string& law);
+  void on_truth(double t, std::span<const double> theta, double payload_mass, std::span<const double> q,
+                std::span<const double> qd);
   /// The dashboard's state panel (services, alarms, experiment, latency, links, last values).
   nlohmann::json state() const;
   /// Incremented whenever state() would say something new.
@@ -55,9 +70,14 @@ class RunView {
 
  private:
   void new_run_if_restarted(double t);
-  void on_state(const nlohmann::json& m);
   void on_table(const nlohmann::json& m);
-  void on_command(const nlohmann::json& m, bool applied);
+  static constexpr std::size_t kNoSeries = ~std::size_t{0};
+  using Ids = std::vector<std::size_t>;
+  /// The series id of `name`i (created on first use; no string built per sample).
+  std::size_t cached(Ids& ids, std::size_t i, const char* name, const char* group, const char* label,
+                     const char* label_suffix, const char* unit);
+  /// The table row at plant time t for an n-joint state, if that row has arrived.
+  std::optional<std::size_t> table_row(double t, std::size_t n) const;
   std::size_t s(const std::string& name, const std::string& group, const std::string& label, const std::string& unit);
   void touch() { ++state_version_; }
 
@@ -87,6 +107,16 @@ class RunView {
   nlohmann::json alarm_log_ = nlohmann::json::array();
   std::map<std::string, std::uint64_t> malformed_;
   std::map<std::string, std::uint64_t> samples_;
+  std::array<std::uint64_t, 5> hot_{};  ///< joint_state, param_estimate, plant_truth, torque_command, applied_torque
+  struct SeriesIds {
+    Ids q, qd_des, q_true, e, ev, theta_hat, theta, tau, tau_cmd;
+    std::size_t payload = kNoSeries, latency = kNoSeries;
+  } ids_;
+  // the newest values of the 1 kHz topics (put into state()'s "last")
+  std::vector<double> last_q_, last_e_, last_ev_, last_theta_hat_, last_theta_;
+  double last_t_ = 0.0, last_theta_hat_t_ = 0.0;
+  std::int64_t last_stamp_ns_ = 0;
+  std::string last_law_;
   double latest_t_ = 0.0;
   std::uint64_t runs_ = 0, state_version_ = 0;
 };

@@ -4,8 +4,10 @@
 // @system
 //   in:   every topic of the topic table (dds/topics.hpp) on the control and telemetry domains,
 //         each with its own QoS profile but keep-all history (web::DdsTap): reliable topics are read
-//         by reliable readers that never overwrite; transient-local ones give their history
-//   out:  FILE.mcap (web::McapRecorder); nothing on DDS (read-only)
+//         by reliable readers that never overwrite; transient-local ones give their history;
+//         the recorder's own sockets ask --socket-buffer-mb (4 MiB) of receive buffer
+//   out:  FILE.mcap (web::McapRecorder); nothing on DDS (read-only); --ready-file once every
+//         --wait-writers topic has a matched writer (launch --record waits for it before Start)
 //   rate: what the writers send (1 kHz per step topic); a chunk at least every --flush-s (1 s), so a
 //         SIGKILL loses at most that much
 // Loss accounting per topic, in the file's metadata ("dcalnet.recording") and printed on exit:
@@ -29,6 +31,7 @@
 #include "core/exit_codes.hpp"
 #include "subcommand.hpp"
 #include "web/dds_tap.hpp"
+#include "web/fast_json.hpp"
 #include "web/recorder.hpp"
 #include "web/tap_cli.hpp"
 
@@ -45,6 +48,7 @@ struct Options {
   std::string compression = "none";
   double duration_s = 0.0, flush_s = 1.0;
   std::filesystem::path ready_file;
+  int socket_buffer_mb = 4;
   std::vector<std::string> wait_writers;
 };
 
@@ -67,7 +71,10 @@ std::string seq_field(const dds::TopicInfo& topic) {
 }
 
 int run(const Options& o) {
-  const web::TapOptions tap_opt = web::resolve(o.tap);
+  web::TapOptions tap_opt = web::resolve(o.tap);
+  // Its own sockets only (the services keep theirs): room for ~1 s of every topic's datagrams, so
+  // that a stall of this process (a chunk write, a page fault) does not overflow the kernel buffer.
+  tap_opt.socket_receive_buffer_bytes = o.socket_buffer_mb * (1 << 20);
   std::vector<web::RecordTopic> topics;
   std::map<std::string, std::size_t> index;
   for (const dds::TopicInfo& t : dds::all_topics()) {
@@ -98,7 +105,31 @@ int run(const Options& o) {
     r.receive_ns = now_ns();
     r.source_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(0, info.source_timestamp_ns));
     r.stream = dds::to_string(info.writer) + "/" + t.type().key(s.data);
-    r.json = s.to_json();
+    // the 1 kHz types: JSON text straight from the struct (web/fast_json.hpp), the rest as JSON values
+    const std::string_view name = t.name;
+    namespace tp = dds::topics;
+    if (name == tp::joint_state.name) {
+      const auto& m = *static_cast<const dds::JointStateMsg*>(s.data);
+      web::append_json(r.text, m);
+      r.seq = m.seq;
+      r.send_stamp_ns = m.send_stamp_ns;
+    } else if (name == tp::torque_command.name || name == tp::applied_torque.name) {
+      const auto& m = *static_cast<const dds::TorqueCommandMsg*>(s.data);
+      web::append_json(r.text, m);
+      r.seq = m.seq;
+      r.state_seq = m.state_seq;
+      r.send_stamp_ns = m.send_stamp_ns;
+    } else if (name == tp::param_estimate.name || name == tp::param_estimate_latest.name) {
+      const auto& m = *static_cast<const dds::ParamEstimateMsg*>(s.data);
+      web::append_json(r.text, m);
+      r.seq = m.seq;
+    } else if (name == tp::plant_truth.name) {
+      const auto& m = *static_cast<const dds::PlantTruthMsg*>(s.data);
+      web::append_json(r.text, m);
+      r.seq = m.seq;
+    } else {
+      r.json = s.to_json();
+    }
     rec.add(std::move(r));
   });
   spdlog::info("recording {} topics (domains control {}, telemetry {}, {}) into {}", topics.size(), tap_opt.control_domain,
@@ -161,6 +192,10 @@ void register_record(CLI::App& root, Registry& reg) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app->add_option("--stats-out", o->stats_out, "also write the loss report as JSON to this file");
+  app->add_option("--socket-buffer-mb", o->socket_buffer_mb,
+                  "receive buffer of the recorder's own sockets [MiB] (capped by net.core.rmem_max)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   app->add_option("--ready-file", o->ready_file,
                   "create this file once every --wait-writers topic has a matched writer (for a launcher)");
   app->add_option("--wait-writers", o->wait_writers, "topics (comma-separated) --ready-file waits for")

@@ -7,7 +7,8 @@
 //         current state)
 //   out:  HTTP dashboard (--http, default 127.0.0.1:8080; /live WebSocket pushes every 50 ms),
 //         Foxglove foxglove.websocket.v1 (--foxglove, default 127.0.0.1:8765); nothing on DDS
-//   rate: 1 kHz per step topic in; decimated to 10 ms min/max buckets for the page
+//   rate: 1 kHz per step topic in (typed to the page: JSON only for Foxglove subscribers);
+//         decimated to 10 ms min/max buckets for the page
 // Another address than loopback needs --allow-remote (and prints a warning): no authentication.
 // Keeps the last run on screen until Ctrl-C (or --linger S after the run's services stopped).
 #include <CLI/CLI.hpp>
@@ -17,14 +18,19 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <map>
 #include <memory>
+#include <span>
 #include <thread>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
 #include "core/exit_codes.hpp"
 #include "subcommand.hpp"
+#include "live/run_view.hpp"
 #include "web/dds_tap.hpp"
+#include "web/fast_json.hpp"
 #include "web/tap_cli.hpp"
 #include "web/web_server.hpp"
 
@@ -55,6 +61,30 @@ std::size_t latched_for(const dds::QosProfile& q) {
   return static_cast<std::size_t>(std::max(1, q.history_depth)) * 16;  // per instance, ~16 instances
 }
 
+template <class V>
+std::span<const double> span(const V& v) {
+  return {v.data(), static_cast<std::size_t>(v.size())};
+}
+
+/// A copy of a 1 kHz sample for the page: RunView's typed handler, JSON only when asked.
+template <class M, bool Applied = false>
+struct Typed final : web::LiveSample {
+  explicit Typed(const M& msg) : m(msg) {}
+  void feed(live::RunView& v) const override {
+    if constexpr (std::is_same_v<M, dds::JointStateMsg>) v.on_joint_state(m.seq, m.plant_time, m.send_stamp_ns, span(m.q), span(m.qd));
+    else if constexpr (std::is_same_v<M, dds::TorqueCommandMsg>) v.on_command(m.seq, m.state_seq, m.send_stamp_ns, span(m.tau), Applied);
+    else if constexpr (std::is_same_v<M, dds::ParamEstimateMsg>) v.on_estimate(m.t, span(m.theta_hat), m.law);
+    else v.on_truth(m.t, span(m.theta), m.payload_mass, span(m.q), span(m.qd));
+  }
+  void write_json(std::string& out) const override { web::append_json(out, m); }
+  M m;
+};
+
+template <class M, bool Applied = false>
+std::shared_ptr<const web::LiveSample> typed(const dds::SampleRef& s) {
+  return std::make_shared<const Typed<M, Applied>>(*static_cast<const M*>(s.data));
+}
+
 bool all_stopped(const nlohmann::json& state) {
   const auto& s = state.value("services", nlohmann::json::object());
   if (s.empty()) return false;
@@ -81,8 +111,20 @@ int run(const Options& o) {
                 {"backend", dds::to_string(tap_opt.backend)},
                 {"control_domain", tap_opt.control_domain},
                 {"telemetry_domain", tap_opt.telemetry_domain}});
+  // the channel of each topic of the tap, looked up by the TopicInfo's address (no string per sample)
+  std::map<const dds::TopicInfo*, std::uint32_t> by_topic;
+  for (const dds::TopicInfo& t : dds::all_topics()) by_topic[&t] = channel.at(std::string(t.name));
   web::DdsTap tap(tap_opt, [&](const dds::TopicInfo& t, const dds::SampleRef& s, const dds::SampleInfo&) {
-    srv.publish(channel.at(std::string(t.name)), now_ns(), s.to_json().dump());
+    const std::uint32_t ch = by_topic.at(&t);
+    const std::string_view name = t.name;
+    namespace tp = dds::topics;
+    // the 1 kHz topics go to the page typed (no JSON unless a Foxglove client subscribes)
+    if (name == tp::joint_state.name) srv.publish(ch, now_ns(), typed<dds::JointStateMsg>(s));
+    else if (name == tp::torque_command.name) srv.publish(ch, now_ns(), typed<dds::TorqueCommandMsg, false>(s));
+    else if (name == tp::applied_torque.name) srv.publish(ch, now_ns(), typed<dds::TorqueCommandMsg, true>(s));
+    else if (name == tp::param_estimate.name) srv.publish(ch, now_ns(), typed<dds::ParamEstimateMsg>(s));
+    else if (name == tp::plant_truth.name) srv.publish(ch, now_ns(), typed<dds::PlantTruthMsg>(s));
+    else srv.publish(ch, now_ns(), s.to_json().dump());
   });
   std::printf("dashboard: %s\nfoxglove: %s\n", srv.dashboard_url().c_str(), srv.foxglove_url().c_str());
   std::fflush(stdout);

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <fstream>
 #include <mutex>
 #include <stdexcept>
 
@@ -35,7 +36,15 @@ DdsTap::DdsTap(const TapOptions& o, Handler on_sample) : o_(o) {
       throw std::invalid_argument("--domains: '" + d + "' is not a domain (expected control and/or telemetry)");
   for (const auto& t : o_.topics)
     if (!dds::find_topic(t)) throw std::invalid_argument("topic '" + t + "' is not in the topic table (dcalnet topic list)");
-  const dds::TransportConfig transport = dds::load_transport(o_.transport_file);
+  dds::TransportConfig transport = dds::load_transport(o_.transport_file);
+  transport.socket_receive_buffer_bytes = o_.socket_receive_buffer_bytes;
+  if (o_.socket_receive_buffer_bytes > 0) {
+    long rmem_max = -1;
+    if (std::ifstream f("/proc/sys/net/core/rmem_max"); f >> rmem_max && rmem_max < o_.socket_receive_buffer_bytes)
+      spdlog::warn("net.core.rmem_max = {} caps the socket receive buffers below the {} bytes asked for: a burst may "
+                   "overflow them (the recorder then reports the gaps); raise it with sysctl to record losslessly",
+                   rmem_max, o_.socket_receive_buffer_bytes);
+  }
   if (o_.domains.count("control")) control_ = dds::Participant::create(o_.backend, o_.control_domain, transport);
   if (o_.domains.count("telemetry")) telemetry_ = dds::Participant::create(o_.backend, o_.telemetry_domain, transport);
   auto shared = std::make_shared<Handler>(std::move(on_sample));

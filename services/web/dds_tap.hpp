@@ -29,6 +29,9 @@ struct TapOptions {
   std::filesystem::path qos_file, transport_file;
   std::set<std::string> domains{"control", "telemetry"};  ///< which to join
   std::set<std::string> topics;                           ///< empty = every topic of the table
+  /// The tap's own sockets' receive buffer [bytes] (0 = the vendor default); the kernel caps it at
+  /// net.core.rmem_max (the tap warns when that is smaller).
+  int socket_receive_buffer_bytes = 0;
 };
 
 /// Where the deploy/ folder of this build is: $DCALNET_DEPLOY_DIR, else <exe>/../../deploy.

@@ -1,5 +1,7 @@
 #include "web/recorder.hpp"
 
+#include "web/fast_json.hpp"
+
 #include <chrono>
 #include <cstdio>
 
@@ -28,6 +30,7 @@ McapRecorder::McapRecorder(RecorderOptions o, std::vector<RecordTopic> topics)
     rep_.push_back({t.name, 0, {}, 0, 0, !t.seq_field.empty()});
   }
   seq_.resize(topics_.size());
+  state_stamps_.assign(kStateStamps, {~std::uint64_t{0}, 0});
   next_seq_.assign(topics_.size() + 1, 0);
   if (joint_state_ && torque_command_) {
     const auto s = w_.add_schema("LoopLatency", "jsonschema", kLatencySchema);
@@ -65,27 +68,37 @@ void McapRecorder::set_dds_lost(std::size_t topic, std::uint64_t lost) {
 
 void McapRecorder::write_one(RecordSample& s) {
   const RecordTopic& t = topics_.at(s.topic);
-  const std::string text = s.json.dump();
-  w_.write(channels_[s.topic], next_seq_[s.topic]++, s.receive_ns, s.source_ns, text);
+  // (plain values, not optionals: GCC 12 -O3 misreads an optional copied here as uninitialized)
+  bool has_seq = s.seq.has_value(), has_state_seq = s.state_seq.has_value();
+  std::uint64_t seq = s.seq.value_or(0), state_seq = s.state_seq.value_or(0);
+  std::int64_t stamp = s.send_stamp_ns;
+  if (s.text.empty()) {  // a JSON value: its text and fields from it
+    s.text = s.json.dump();
+    has_seq = has_state_seq = false;
+    if (!t.seq_field.empty())
+      if (const auto it = s.json.find(t.seq_field); it != s.json.end() && it->is_number_unsigned())
+        has_seq = true, seq = it->get<std::uint64_t>();
+    if (const auto ss = s.json.find("state_seq"); ss != s.json.end() && ss->is_number_unsigned())
+      has_state_seq = true, state_seq = ss->get<std::uint64_t>();
+    stamp = s.json.is_object() ? s.json.value("send_stamp_ns", std::int64_t{0}) : 0;
+  } else if (t.seq_field.empty()) {
+    has_seq = false;
+  }
+  w_.write(channels_[s.topic], next_seq_[s.topic]++, s.receive_ns, s.source_ns, s.text);
   ++written_;
-  std::optional<std::uint64_t> seq;
-  if (!t.seq_field.empty())
-    if (const auto it = s.json.find(t.seq_field); it != s.json.end() && it->is_number_unsigned()) seq = it->get<std::uint64_t>();
-  if (seq) seq_[s.topic].add(s.stream, *seq);
+  if (has_seq) seq_[s.topic].add(s.stream, seq);
   // derived per-step loop latency
-  if (latency_channel_ && joint_state_ && s.topic == *joint_state_ && seq) {
-    state_stamps_[*seq] = s.json.value("send_stamp_ns", std::int64_t{0});
-    while (state_stamps_.size() > kStateStamps) state_stamps_.erase(state_stamps_.begin());
-  } else if (latency_channel_ && torque_command_ && s.topic == *torque_command_) {
-    const auto ss = s.json.find("state_seq");
-    if (ss != s.json.end() && ss->is_number_unsigned()) {
-      const auto it = state_stamps_.find(ss->get<std::uint64_t>());
-      const std::int64_t cmd = s.json.value("send_stamp_ns", std::int64_t{0});
-      if (it != state_stamps_.end() && it->second != 0 && cmd != 0) {
-        const json l = {{"state_seq", it->first}, {"state_stamp_ns", it->second}, {"command_stamp_ns", cmd},
-                        {"latency_us", static_cast<double>(cmd - it->second) * 1e-3}};
-        w_.write(latency_channel_, next_seq_.back()++, s.receive_ns, s.source_ns, l.dump());
-      }
+  if (latency_channel_ && joint_state_ && s.topic == *joint_state_ && has_seq) {
+    state_stamps_[seq % kStateStamps] = {seq, stamp};
+  } else if (latency_channel_ && torque_command_ && s.topic == *torque_command_ && has_state_seq) {
+    const auto& [st_seq, st_stamp] = state_stamps_[state_seq % kStateStamps];
+    const std::int64_t cmd = stamp;
+    if (st_seq == state_seq && st_stamp != 0 && cmd != 0) {
+      latency_text_.clear();
+      latency_text_ += "{\"command_stamp_ns\":" + std::to_string(cmd) + ",\"latency_us\":";
+      append_number(latency_text_, static_cast<double>(cmd - st_stamp) * 1e-3);
+      latency_text_ += ",\"state_seq\":" + std::to_string(st_seq) + ",\"state_stamp_ns\":" + std::to_string(st_stamp) + "}";
+      w_.write(latency_channel_, next_seq_.back()++, s.receive_ns, s.source_ns, latency_text_);
     }
   }
 }

@@ -44,6 +44,12 @@ struct RecordSample {
   std::uint64_t receive_ns = 0;  ///< MCAP log_time
   std::uint64_t source_ns = 0;   ///< MCAP publish_time (the writer's source timestamp)
   std::string stream;            ///< writer id + instance key (for sequence tracking)
+  /// The message: either its JSON text with the fields the accounting needs (the hot path: no
+  /// tree per sample), or, when `text` is empty, a JSON value they are read from.
+  std::string text;
+  std::optional<std::uint64_t> seq;        ///< the writer's sequence field (with `text`)
+  std::optional<std::uint64_t> state_seq;  ///< torque_command: the state it answers (with `text`)
+  std::int64_t send_stamp_ns = 0;          ///< joint_state / torque_command write stamp (with `text`)
   nlohmann::json json;
 };
 
@@ -98,7 +104,8 @@ class McapRecorder {
   bool closing_ = false, closed_ = false;
   std::vector<TopicReport> rep_;  ///< guarded by m_
   std::vector<live::SeqTracker> seq_;  ///< writer thread only, copied to rep_ under m_
-  std::map<std::uint64_t, std::int64_t> state_stamps_;  ///< recent joint_state seq → send stamp
+  std::vector<std::pair<std::uint64_t, std::int64_t>> state_stamps_;  ///< by seq % size: recent joint_state seq, send stamp
+  std::string latency_text_;  ///< the derived loop_latency message (reused)
   std::optional<std::size_t> joint_state_, torque_command_;
   std::atomic<std::uint64_t> written_{0};
   std::thread thread_;

@@ -170,7 +170,8 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
   struct Pending {
     std::uint32_t channel;
     std::uint64_t t_ns;
-    std::string json;
+    std::string json;                         ///< "" until needed when `live` is set
+    std::shared_ptr<const LiveSample> live;   ///< a typed sample (no JSON parse for the view)
   };
   std::vector<Pending> inbox;
   std::map<std::uint32_t, live::ChannelInfo> channels;  ///< guarded by m
@@ -415,11 +416,22 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
       for (auto& s : fox) s->send(msg, false, true);
     }
     const double now = wall_now();
-    for (const Pending& p : batch) {
+    for (Pending& p : batch) {
       const auto it = adv.find(p.channel);
       if (it == adv.end()) continue;
-      const json j = json::parse(p.json, nullptr, false);
-      if (!j.is_discarded()) view.on_sample(it->second.topic, j, now);
+      if (p.live) {
+        p.live->feed(view);
+      } else {
+        const json j = json::parse(p.json, nullptr, false);
+        if (!j.is_discarded()) view.on_sample(it->second.topic, j, now);
+      }
+      if (p.live && p.json.empty()) {  // its JSON text only if someone will read it
+        bool wanted = it->second.latched > 0;
+        for (const auto& f : fox)
+          for (const auto& [sub, ch] : f->subs) wanted = wanted || ch == p.channel;
+        if (!wanted) continue;
+        p.live->write_json(p.json);
+      }
       if (it->second.latched > 0) {
         auto& l = latched[p.channel];
         l.push_back(p);
@@ -559,7 +571,16 @@ void WebServer::publish(std::uint32_t channel, std::uint64_t t_ns, std::string j
     ++impl_->st.dropped_messages;
     return;
   }
-  impl_->inbox.push_back({channel, t_ns, std::move(j)});
+  impl_->inbox.push_back({channel, t_ns, std::move(j), nullptr});
+}
+
+void WebServer::publish(std::uint32_t channel, std::uint64_t t_ns, std::shared_ptr<const LiveSample> sample) {
+  std::lock_guard lk(impl_->m);
+  if (impl_->inbox.size() >= (1u << 18)) {
+    ++impl_->st.dropped_messages;
+    return;
+  }
+  impl_->inbox.push_back({channel, t_ns, {}, std::move(sample)});
 }
 
 void WebServer::set_info(const json& info) {

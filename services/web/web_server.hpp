@@ -29,7 +29,21 @@
 #include "live/channels.hpp"
 #include "live/series.hpp"
 
+namespace dcalnet::live {
+class RunView;
+}
+
 namespace dcalnet::web {
+
+/// A sample handed to the server without JSON (the 1 kHz topics): it feeds the page's RunView
+/// through its typed handlers, and writes its JSON text only when a Foxglove client subscribes
+/// to its channel (or the channel is latched for late subscribers).
+class LiveSample {
+ public:
+  virtual ~LiveSample() = default;
+  virtual void feed(live::RunView& view) const = 0;
+  virtual void write_json(std::string& out) const = 0;
+};
 
 struct Endpoint {
   std::string host = "127.0.0.1";
@@ -77,6 +91,8 @@ class WebServer {
   std::uint32_t add_channel(const live::ChannelInfo& c);
   /// One sample of a channel; `t_ns` stamps it for Foxglove (receive time). Thread-safe.
   void publish(std::uint32_t channel, std::uint64_t t_ns, std::string json);
+  /// The same without JSON (see LiveSample). Thread-safe.
+  void publish(std::uint32_t channel, std::uint64_t t_ns, std::shared_ptr<const LiveSample> sample);
   /// Shown on the page beside the run's state (source, domains, ...). Thread-safe.
   void set_info(const nlohmann::json& info);
   /// The page's state (as /api/state serves it). Thread-safe.

@@ -26,17 +26,36 @@ std::vector<web::RecordTopic> topics() {
 }
 }  // namespace
 
+// Both ways a sample comes in: a JSON value, or its text with the seq / stamp fields beside it
+// (the record command's hot path, web/fast_json.hpp): the same file and the same report.
 TEST(McapRecorder, OneMessagePerSampleGapsReportedLatencyDerived) {
-  const fs::path p = tmp("rec.mcap");
+ for (const bool as_text : {false, true}) {
+  SCOPED_TRACE(as_text ? "text samples" : "json samples");
+  const fs::path p = tmp(as_text ? "rec_text.mcap" : "rec.mcap");
+  const auto sample = [&](std::size_t topic, std::uint64_t t, const char* stream, json j) {
+    web::RecordSample r;
+    r.topic = topic;
+    r.receive_ns = r.source_ns = t;
+    r.stream = stream;
+    if (!as_text) {
+      r.json = std::move(j);
+      return r;
+    }
+    r.text = j.dump();
+    if (j.contains("seq")) r.seq = j["seq"].get<std::uint64_t>();
+    if (j.contains("state_seq")) r.state_seq = j["state_seq"].get<std::uint64_t>();
+    r.send_stamp_ns = j.value("send_stamp_ns", std::int64_t{0});
+    return r;
+  };
   {
     web::McapRecorder rec({.out = p, .compression = mcap::Compression::Zstd, .flush_s = 0.05, .queue_capacity = 1u << 16, .metadata = {{"host", "test"}}}, topics());
     for (std::uint64_t k = 0; k < 1000; ++k) {
       if (k == 500 || k == 501) continue;  // two states the writer's sequence skips
       const std::int64_t stamp = 1'000'000'000 + static_cast<std::int64_t>(k) * 1'000'000;
-      rec.add({0, 1000 + k, 1000 + k, "w1/0", json{{"seq", k}, {"send_stamp_ns", stamp}}});
-      rec.add({1, 1000 + k, 1000 + k, "w2/0", json{{"seq", k}, {"state_seq", k}, {"send_stamp_ns", stamp + 300'000}}});
+      rec.add(sample(0, 1000 + k, "w1/0", {{"seq", k}, {"send_stamp_ns", stamp}}));
+      rec.add(sample(1, 1000 + k, "w2/0", {{"seq", k}, {"state_seq", k}, {"send_stamp_ns", stamp + 300'000}}));
     }
-    rec.add({2, 3000, 3000, "w3/0", json{{"t", 1.0}}});
+    rec.add(sample(2, 3000, "w3/0", {{"t", 1.0}}));
     rec.set_dds_lost(0, 3);
     rec.close();
     const auto r = rec.report();
@@ -74,13 +93,20 @@ TEST(McapRecorder, OneMessagePerSampleGapsReportedLatencyDerived) {
   EXPECT_EQ(md.at("dcalnet/joint_state.recorded"), "998");
   EXPECT_EQ(md.at("dcalnet/joint_state.dds_sample_lost"), "3");
   EXPECT_EQ(res.metadata.at("dcalnet.source").at("host"), "test");
+ }
 }
 
 TEST(McapRecorder, WhatWasFlushedSurvivesAKill) {
   // The file as a SIGKILL would leave it: copied while the recorder is still open, after > 1 flush.
   const fs::path p = tmp("kill.mcap"), cut = tmp("kill_copy.mcap");
   web::McapRecorder rec({.out = p, .compression = mcap::Compression::None, .flush_s = 0.05, .queue_capacity = 1u << 16, .metadata = {}}, topics());
-  for (std::uint64_t k = 0; k < 200; ++k) rec.add({0, 1000 + k, 1000 + k, "w", json{{"seq", k}}});
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    web::RecordSample r;
+    r.receive_ns = r.source_ns = 1000 + k;
+    r.stream = "w";
+    r.json = {{"seq", k}};
+    rec.add(std::move(r));
+  }
   // flush_s = 50 ms: within 2 s the writer thread has written a chunk holding all 200
   for (int i = 0; i < 200 && rec.written() < 200; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));

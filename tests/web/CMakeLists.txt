@@ -16,3 +16,8 @@ if(DCALNET_BUILD_DDS AND EXISTS ${PROJECT_SOURCE_DIR}/common/dds/topics.hpp)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launch_watch_record.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}/deploy)
   set_tests_properties(system_launch_watch_record PROPERTIES LABELS system RUN_SERIAL TRUE TIMEOUT 240)
 endif()
+
+add_executable(test_fast_json test_fast_json.cpp)
+target_link_libraries(test_fast_json PRIVATE dcalnet::recorder dcalnet::msg GTest::gtest GTest::gtest_main)
+dcalnet_set_warnings(test_fast_json)
+gtest_discover_tests(test_fast_json PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -2,7 +2,9 @@
 // Foxglove frames are byte-exact, and the server refuses what it must refuse.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "live/decimator.hpp"
@@ -114,6 +116,8 @@ TEST(RunView, ErrorsFromTheTableLatencyFromStampsAlarmsLogged) {
   for (std::uint64_t k = 0; k < 100; ++k) {
     const double t = static_cast<double>(k) * 1e-3;
     v.on_sample("dcalnet/joint_state", state_msg(k, t), 0.0);
+    v.on_sample("dcalnet/plant_truth", {{"robot_id", 0}, {"seq", k}, {"t", t}, {"theta", {1.0, 2.0, 3.0}}, {"payload_mass", 0.5},
+                                        {"q", {0.1 * t, 0.2 * t}}, {"qd", {0.1, 0.2}}}, 0.0);
     v.on_sample("dcalnet/torque_command", {{"seq", k}, {"state_seq", k}, {"send_stamp_ns", 1'000'000'000 + static_cast<std::int64_t>(k) * 1'000'000 + 250'000},
                                            {"tau", {1.0, 2.0}}, {"law", "dcal"}}, 0.0);
   }
@@ -123,6 +127,8 @@ TEST(RunView, ErrorsFromTheTableLatencyFromStampsAlarmsLogged) {
                                     {"detail", R"({"commands_lost":4})"}}, 1.0);
   const json s = v.state();
   EXPECT_DOUBLE_EQ(s["last"]["e"][1].get<double>(), 0.2 * 0.099);  // e = q − q_d with q_d = 0
+  EXPECT_EQ(s["samples"]["dcalnet/joint_state"], 100);
+  EXPECT_EQ(s["samples"]["dcalnet/plant_truth"], 100);
   EXPECT_NEAR(s["latency"]["p50_us"].get<double>(), 250.0, 1e-6);    // 0.25 ms between stamps
   EXPECT_EQ(s["latency"]["n"], 100);
   EXPECT_EQ(s["alarms"]["mask"], 1);
@@ -134,6 +140,66 @@ TEST(RunView, ErrorsFromTheTableLatencyFromStampsAlarmsLogged) {
   v.on_sample("dcalnet/param_estimate", json::array(), 0.0);
   EXPECT_EQ(v.malformed().at("dcalnet/joint_state"), 1u);
   EXPECT_EQ(v.malformed().at("dcalnet/param_estimate"), 1u);
+}
+
+// e and e_v come from the plant's true state (plant_truth), as timeseries.csv and the paper's
+// figures define them, not from joint_state, whose q carries case ii's measurement disturbance
+// d_p = 0.5 sin(2π·10 t) rad (deploy/scenarios/case2.yaml) — the ±0.5 rad band the panel showed.
+// The table arrives in chunks of 1000 rows (the planner's streamed window), the second chunk only
+// after the first states of its rows: those states get no error point, never a misaligned one.
+TEST(RunView, ErrorsAreOfTheTrueStateAgainstTheTableRowOfItsTime) {
+  live::RunView v;
+  const double dt = 1e-3;
+  const auto xd = [](double t) { return std::vector<double>{0.3 * t, -0.2 * t}; };  // q_d(t)
+  const auto vd = [](double) { return std::vector<double>{0.3, -0.2}; };
+  const auto chunk = [&](std::uint64_t first, std::uint64_t rows) {
+    std::vector<double> x, xv;
+    for (std::uint64_t r = first; r < first + rows; ++r) {
+      const double t = static_cast<double>(r) * dt;
+      for (double a : xd(t)) x.push_back(a);
+      for (double a : vd(t)) xv.push_back(a);
+    }
+    v.on_sample("dcalnet/dcal_table", {{"table_id", 7}, {"first_row", first}, {"total_rows", 2000}, {"n", 2}, {"row_period", dt},
+                                       {"row_count", rows}, {"xd", x}, {"vd", xv}}, 0.0);
+  };
+  chunk(0, 1000);
+  double max_e_err = 0.0, max_ev_err = 0.0;
+  std::size_t points = 0;
+  for (std::uint64_t k = 0; k < 2000; ++k) {
+    if (k == 1100) chunk(1000, 1000);  // rows 1000.. arrive late
+    const double t = static_cast<double>(k) * dt;
+    const std::vector<double> q{0.3 * t + 0.01 * std::sin(t), -0.2 * t + 0.02}, qd{0.3 + 0.01 * std::cos(t), -0.2};
+    const double dp = 0.5 * std::sin(2.0 * std::numbers::pi * 10.0 * t), dv = 1.0 * std::sin(2.0 * std::numbers::pi * 15.0 * t);
+    v.on_sample("dcalnet/joint_state", {{"robot_id", 0}, {"seq", k}, {"plant_time", t}, {"send_stamp_ns", 0},
+                                        {"q", {q[0] + dp, q[1] + dp}}, {"qd", {qd[0] + dv, qd[1] + dv}}}, 0.0);
+    v.on_sample("dcalnet/plant_truth", {{"robot_id", 0}, {"seq", k}, {"t", t}, {"theta", {1.0, 2.0, 3.0}}, {"payload_mass", 0.0},
+                                        {"q", q}, {"qd", qd}}, 0.0);
+    if (k < 1000 || k >= 1100) {
+      const json last = v.state()["last"];
+      ASSERT_TRUE(last.contains("e")) << k;
+      max_e_err = std::max({max_e_err, std::abs(last["e"][0].get<double>() - (q[0] - xd(t)[0])),
+                            std::abs(last["e"][1].get<double>() - (q[1] - xd(t)[1]))});
+      max_ev_err = std::max({max_ev_err, std::abs(last["ev"][0].get<double>() - (qd[0] - vd(t)[0])),
+                             std::abs(last["ev"][1].get<double>() - (qd[1] - vd(t)[1]))});
+    }
+  }
+  // the same doubles subtracted as the test: equal up to the table's t·0.3 rounding (1e-15)
+  EXPECT_LT(max_e_err, 1e-12);
+  EXPECT_LT(max_ev_err, 1e-12);
+  // the e series: every point inside the true error's range (|e| ≤ 0.01 rad for joint 1), none in
+  // the ±0.5 rad band of the measured q; 1900 points (the 100 states before their rows arrived
+  // have none)
+  for (std::size_t id = 0; id < v.store().size(); ++id) {
+    const auto& info = v.store().info(id);
+    if (info.name != "e1") continue;
+    // the store's buckets (min/max per 10 ms: the extremes of what was added)
+    for (const live::Bucket& b : v.store().window(id, 0.0, 10.0, 100000)) {
+      EXPECT_LE(std::max(std::abs(b.v_min), std::abs(b.v_max)), 0.01 + 1e-12);
+      points += b.n;
+    }
+  }
+  EXPECT_LE(points, 1900u);
+  EXPECT_GE(points, 1890u);  // all but the newest 10 ms bucket (still open: 10 samples at most)
 }
 
 TEST(RunView, PlantTimeGoingBackIsANewRun) {

@@ -4,9 +4,9 @@
 "use strict";
 (function () {
   const PANELS = [
-    { group: "q", title: "Joint positions q vs desired q_d [rad]" },
-    { group: "e", title: "Position error e = q − q_d [rad]" },
-    { group: "ev", title: "Velocity error e_v [rad/s]" },
+    { group: "q", title: "Joint positions q (measured and true) vs desired q_d [rad]" },
+    { group: "e", title: "Position error e = q − q_d, true state [rad]" },
+    { group: "ev", title: "Velocity error e_v = q̇ − q̇_d, true state [rad/s]" },
     { group: "theta", title: "Θ̂ (estimate) vs Θ(t) (true)" },
     { group: "V", title: "Lyapunov function V" },
     { group: "pe", title: "PE index λmin(∫WᵀW)" },

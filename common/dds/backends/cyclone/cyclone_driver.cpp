@@ -384,7 +384,13 @@ std::string cyclone_config(const TransportConfig& t) {
   // the default 512 kB / 200 messages, a Fast DDS reader joining late took ~4 s for it instead of
   // ~1.3 s (Cyclone readers ask differently and are unaffected).
   x += "<Internal><MaxQueuedRexmitBytes>8MB</MaxQueuedRexmitBytes>"
-       "<MaxQueuedRexmitMessages>5000</MaxQueuedRexmitMessages></Internal>";
+       "<MaxQueuedRexmitMessages>5000</MaxQueuedRexmitMessages>";
+  if (t.socket_receive_buffer_bytes < 0)
+    throw std::invalid_argument("TransportConfig: socket_receive_buffer_bytes " +
+                                std::to_string(t.socket_receive_buffer_bytes) + " < 0");
+  if (t.socket_receive_buffer_bytes > 0)  // request this much, accept what the kernel grants
+    x += "<SocketReceiveBufferSize min=\"default\" max=\"" + std::to_string(t.socket_receive_buffer_bytes) + "B\"/>";
+  x += "</Internal>";
   x += "</Domain></CycloneDDS>";
   return x;
 }

@@ -74,6 +74,12 @@ void configure_transport(fdds::DomainParticipantQos& pq, const TransportConfig& 
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList = t.interface_addresses;
   udp->maxInitialPeersRange = static_cast<std::uint32_t>(t.max_participants_per_host);
+  if (t.socket_receive_buffer_bytes < 0)
+    throw std::invalid_argument("Fast DDS backend: socket_receive_buffer_bytes must be >= 0");
+  if (t.socket_receive_buffer_bytes > 0) {  // the kernel grants at most net.core.rmem_max
+    udp->receiveBufferSize = static_cast<std::uint32_t>(t.socket_receive_buffer_bytes);
+    pq.transport().listen_socket_buffer_size = static_cast<std::uint32_t>(t.socket_receive_buffer_bytes);
+  }
   pq.transport().user_transports.push_back(udp);
   if (t.shared_memory) {
     pq.transport().user_transports.push_back(
