@@ -32,6 +32,6 @@ msgs=$(sed -n 's/.*: \([0-9]*\) messages$/\1/p' "$d/rec.log" | tail -1)
 seen=$(sed -n 's/.*watch: \([0-9]*\) samples.*/\1/p' "$d/watch.log" | tail -1)
 printf "run (lockstep, %s s of plant time): wall %.1f s\n" "$dur" "$wall"
 printf "recorder: %.2f s CPU, %s messages, %.1f µs/message, %.1f %% of one core\n" \
-  "$(echo "($r1 - $r0) / $hz" | bc -l)" "$msgs" "$(echo "1e6 * ($r1 - $r0) / $hz / $msgs" | bc -l)" "$(echo "100 * ($r1 - $r0) / $hz / $wall" | bc -l)"
+  "$(echo "($r1 - $r0) / $hz" | bc -l)" "$msgs" "$(echo "1000000 * ($r1 - $r0) / $hz / $msgs" | bc -l)" "$(echo "100 * ($r1 - $r0) / $hz / $wall" | bc -l)"
 printf "watcher:  %.2f s CPU, %s samples, %.1f µs/sample, %.1f %% of one core\n" \
-  "$(echo "($w1 - $w0) / $hz" | bc -l)" "$seen" "$(echo "1e6 * ($w1 - $w0) / $hz / $seen" | bc -l)" "$(echo "100 * ($w1 - $w0) / $hz / $wall" | bc -l)"
+  "$(echo "($w1 - $w0) / $hz" | bc -l)" "$seen" "$(echo "1000000 * ($w1 - $w0) / $hz / $seen" | bc -l)" "$(echo "100 * ($w1 - $w0) / $hz / $wall" | bc -l)"
