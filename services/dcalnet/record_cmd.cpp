@@ -4,8 +4,10 @@
 // @system
 //   in:   every topic of the topic table (dds/topics.hpp) on the control and telemetry domains,
 //         each with its own QoS profile but keep-all history (web::DdsTap): reliable topics are read
-//         by reliable readers that never overwrite; transient-local ones give their history
-//   out:  FILE.mcap (web::McapRecorder); nothing on DDS (read-only)
+//         by reliable readers that never overwrite; transient-local ones give their history;
+//         the recorder's own sockets ask --socket-buffer-mb (4 MiB) of receive buffer
+//   out:  FILE.mcap (web::McapRecorder); nothing on DDS (read-only); --ready-file once every
+//         --wait-writers topic has a matched writer (launch --record waits for it before Start)
 //   rate: what the writers send (1 kHz per step topic); a chunk at least every --flush-s (1 s), so a
 //         SIGKILL loses at most that much
 // Loss accounting per topic, in the file's metadata ("dcalnet.recording") and printed on exit:
@@ -20,6 +22,8 @@
 #include <csignal>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <set>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -27,6 +31,7 @@
 #include "core/exit_codes.hpp"
 #include "subcommand.hpp"
 #include "web/dds_tap.hpp"
+#include "web/fast_json.hpp"
 #include "web/recorder.hpp"
 #include "web/tap_cli.hpp"
 
@@ -42,6 +47,9 @@ struct Options {
   std::filesystem::path out, stats_out;
   std::string compression = "none";
   double duration_s = 0.0, flush_s = 1.0;
+  std::filesystem::path ready_file;
+  int socket_buffer_mb = 4;
+  std::vector<std::string> wait_writers;
 };
 
 std::uint64_t now_ns() {
@@ -63,7 +71,10 @@ std::string seq_field(const dds::TopicInfo& topic) {
 }
 
 int run(const Options& o) {
-  const web::TapOptions tap_opt = web::resolve(o.tap);
+  web::TapOptions tap_opt = web::resolve(o.tap);
+  // Its own sockets only (the services keep theirs): room for ~1 s of every topic's datagrams, so
+  // that a stall of this process (a chunk write, a page fault) does not overflow the kernel buffer.
+  tap_opt.socket_receive_buffer_bytes = o.socket_buffer_mb * (1 << 20);
   std::vector<web::RecordTopic> topics;
   std::map<std::string, std::size_t> index;
   for (const dds::TopicInfo& t : dds::all_topics()) {
@@ -94,14 +105,61 @@ int run(const Options& o) {
     r.receive_ns = now_ns();
     r.source_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(0, info.source_timestamp_ns));
     r.stream = dds::to_string(info.writer) + "/" + t.type().key(s.data);
-    r.json = s.to_json();
+    // the 1 kHz types: JSON text straight from the struct (web/fast_json.hpp), the rest as JSON values
+    const std::string_view name = t.name;
+    namespace tp = dds::topics;
+    if (name == tp::joint_state.name) {
+      const auto& m = *static_cast<const dds::JointStateMsg*>(s.data);
+      web::append_json(r.text, m);
+      r.seq = m.seq;
+      r.send_stamp_ns = m.send_stamp_ns;
+    } else if (name == tp::torque_command.name || name == tp::applied_torque.name) {
+      const auto& m = *static_cast<const dds::TorqueCommandMsg*>(s.data);
+      web::append_json(r.text, m);
+      r.seq = m.seq;
+      r.state_seq = m.state_seq;
+      r.send_stamp_ns = m.send_stamp_ns;
+    } else if (name == tp::param_estimate.name || name == tp::param_estimate_latest.name) {
+      const auto& m = *static_cast<const dds::ParamEstimateMsg*>(s.data);
+      web::append_json(r.text, m);
+      r.seq = m.seq;
+    } else if (name == tp::plant_truth.name) {
+      const auto& m = *static_cast<const dds::PlantTruthMsg*>(s.data);
+      web::append_json(r.text, m);
+      r.seq = m.seq;
+    } else {
+      r.json = s.to_json();
+    }
     rec.add(std::move(r));
   });
   spdlog::info("recording {} topics (domains control {}, telemetry {}, {}) into {}", topics.size(), tap_opt.control_domain,
                tap_opt.telemetry_domain, dds::to_string(tap_opt.backend), o.out.string());
   const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& w : o.wait_writers)
+    if (!index.count(w)) throw std::invalid_argument("--wait-writers: '" + w + "' is not a recorded topic (dcalnet topic list)");
+  // --ready-file: written once every --wait-writers topic has matched a writer, so that whoever
+  // starts the run (launch --record) can wait for it and nothing of the first steps is missed.
+  // Matching is seen on the reader's side first; the writers see this reader in the same
+  // discovery exchange, a few ms apart: a settle of 0.2 s covers that on loopback.
+  bool ready_written = o.ready_file.empty();
+  std::optional<std::chrono::steady_clock::time_point> all_matched;
+  const auto check_ready = [&] {
+    if (ready_written) return;
+    std::set<std::string> missing(o.wait_writers.begin(), o.wait_writers.end());
+    for (const auto& tt : tap.topics())
+      if (tt.matched_writers > 0) missing.erase(std::string(tt.topic->name));
+    if (!missing.empty()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!all_matched) all_matched = now;
+    if (now - *all_matched < std::chrono::milliseconds(200)) return;
+    const auto tmp = o.ready_file.string() + ".tmp";
+    std::ofstream(tmp) << "ready\n";
+    std::filesystem::rename(tmp, o.ready_file);
+    ready_written = true;
+  };
   while (!g_stop) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    check_ready();
+    std::this_thread::sleep_for(std::chrono::milliseconds(ready_written ? 100 : 10));
     for (const auto& tt : tap.topics()) rec.set_dds_lost(index.at(std::string(tt.topic->name)), tt.sample_lost);
     if (o.duration_s > 0 && std::chrono::steady_clock::now() - t0 >= std::chrono::duration<double>(o.duration_s)) break;
   }
@@ -134,6 +192,14 @@ void register_record(CLI::App& root, Registry& reg) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app->add_option("--stats-out", o->stats_out, "also write the loss report as JSON to this file");
+  app->add_option("--socket-buffer-mb", o->socket_buffer_mb,
+                  "receive buffer of the recorder's own sockets [MiB] (capped by net.core.rmem_max)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  app->add_option("--ready-file", o->ready_file,
+                  "create this file once every --wait-writers topic has a matched writer (for a launcher)");
+  app->add_option("--wait-writers", o->wait_writers, "topics (comma-separated) --ready-file waits for")
+      ->delimiter(',');
   reg.push_back({app, [o] {
                    std::signal(SIGINT, on_signal);
                    std::signal(SIGTERM, on_signal);
