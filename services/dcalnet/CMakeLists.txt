@@ -17,21 +17,20 @@ else()
   target_compile_definitions(dcalnet_config_kinds PUBLIC DCALNET_HAVE_DDS_KINDS=0)
 endif()
 
-# The version `--version` prints: the project's, and `git describe` at configure time.
+# The version `--version` prints: the project's, and `git describe` of the checkout at build time
+# (rewritten only when it changed: cmake/DcalnetVersion.cmake).
 find_package(Git QUIET)
-set(DCALNET_GIT_DESCRIBE "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
-                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE _describe
-                  RESULT_VARIABLE _describe_rc ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
-  if(_describe_rc EQUAL 0 AND NOT _describe STREQUAL "")
-    set(DCALNET_GIT_DESCRIBE "${_describe}")
-  endif()
-endif()
-configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/dcalnet_version.hpp @ONLY)
+set(_version_hpp ${CMAKE_CURRENT_BINARY_DIR}/generated/dcalnet_version.hpp)
+set(_version_cmd ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in -DOUT=${_version_hpp}
+  -DTOP=${PROJECT_SOURCE_DIR} -DPROJECT_VERSION=${PROJECT_VERSION} -DGIT=${GIT_EXECUTABLE}
+  -P ${PROJECT_SOURCE_DIR}/cmake/DcalnetVersion.cmake)
+execute_process(COMMAND ${_version_cmd})  # exists before the first build
+add_custom_target(dcalnet_version COMMAND ${_version_cmd} BYPRODUCTS ${_version_hpp}
+  COMMENT "dcalnet --version: git describe")
 
 add_executable(dcalnet main.cpp sim_cmd.cpp reproduce_cmd.cpp check_cmd.cpp hosts_cmd.cpp study_cmd.cpp study_report.cpp)
 target_include_directories(dcalnet PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(dcalnet dcalnet_version)
 target_link_libraries(dcalnet PRIVATE dcalnet_cli_support dcalnet_config_kinds dcalnet::sim dcalnet::experiment
   dcalnet::hosts dcalnet::loop dcalnet::study CLI11::CLI11 spdlog::spdlog dcalnet::warnings)
 add_dependencies(dcalnet dcalnet_hosts_guardian)  # `hosts up` and `launch --hosts` run it

@@ -3,7 +3,7 @@
 //
 // Isolation: every test uses its own DDS domain id (100..199, listed per test file) so tests can
 // run in parallel without discovering each other, and topic names carry the test process's PID
-// so that two engineers' runs on one machine never exchange samples.
+// so that two users' runs on one machine never exchange samples.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -12,7 +12,7 @@ set(_fdds_gen_sources ${_fdds_gen}/dcalnet.cxx ${_fdds_gen}/dcalnetPubSubTypes.c
 set(_fdds_gen_headers ${_fdds_gen}/dcalnet.h ${_fdds_gen}/dcalnetPubSubTypes.h)
 
 # fastddsgen refuses a missing output dir; its own temp dir is per build tree so that concurrent
-# builds (other engineers' build dirs) never share preprocessor scratch files.
+# builds (several build dirs on one machine) never share preprocessor scratch files.
 add_custom_command(
   OUTPUT ${_fdds_gen_sources} ${_fdds_gen_headers}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_fdds_gen} ${_fdds_gen}/tmp
