@@ -27,7 +27,7 @@ cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDCALNET_WERROR=ON
 cmake --build "$bdir" -j "$jobs"
 
 # Pure tests first, then everything that opens a socket under netguard (fails if one UDP datagram
-# tries to leave loopback). netguard lives in the workplace's shared/ beside the checkout.
+# tries to leave loopback; docs/DDS.md). DCALNET_NETGUARD names it; the default is the one beside the checkout.
 ctest --test-dir "$bdir" -LE 'dds|system|hosts' --output-on-failure -j "$jobs"
 # The realtime system tests run a 1 kHz loop on the wall clock: a run starved by the scheduler of a
 # shared 2-core VM (seen here: a 2.5 s stall of one process while a sanitizer build ran) is retried

@@ -6,7 +6,7 @@
 # each run's median and p99 RTT and their ratios to the reference of its pinger's vendor.
 # Targets (issue 8.6): Cyclone median <= 1.3x ddsperf and p99 <= 1.5x; Fast DDS median <= 1.3x raw.
 #
-#   ../shared/tools/netguard bench/dds/run_pingpong.sh [BUILD_DIR]     (default BUILD_DIR: build)
+#   bench/dds/run_pingpong.sh [BUILD_DIR]     (default BUILD_DIR: build; run it under your loopback guard, docs/DDS.md)
 #   N=5000 RATE=1000 bench/dds/run_pingpong.sh build-fastdds
 #
 # ddsperf prints percentiles per 1 s window only; its figures here are count-weighted over the
@@ -37,7 +37,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
-# Loopback only (shared/ENVIRONMENT.md): no multicast, unicast discovery to 127.0.0.1.
+# Loopback only (docs/DDS.md, "Keeping every byte on loopback"): no multicast, unicast discovery to 127.0.0.1.
 cat > "$tmp/cyclone-lo.xml" <<'EOF'
 <CycloneDDS xmlns="https://cdds.io/config"><Domain Id="any">
   <General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General>

@@ -11,7 +11,7 @@
 #   4. a late-joining controller's table on the four vendor pairs (bench_table_join).
 # Prints everything; asserts nothing (the figures measure this machine).
 #
-#   ../shared/tools/netguard bench/run/run_loop.sh [BUILD_DIR]      (default BUILD_DIR: build)
+#   bench/run/run_loop.sh [BUILD_DIR]      (default BUILD_DIR: build; run it under your loopback guard, docs/DDS.md)
 #   RT_SECONDS=20 bench/run/run_loop.sh
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"

@@ -3,7 +3,7 @@
 # in lockstep for $1 seconds of plant time (default 3600: one hour, 3.6 M steps) on Cyclone, and
 # every service's peak RSS as the kernel accounted it (launcher.json, wait4). Prints; asserts nothing.
 #
-#   ../shared/tools/netguard bench/run/run_memory.sh [SECONDS] [BUILD_DIR]
+#   bench/run/run_memory.sh [SECONDS] [BUILD_DIR]   (run it under your loopback guard, docs/DDS.md)
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 secs="${1:-3600}"

@@ -12,7 +12,7 @@
 #                     cross-process round trips of every type in all four vendor directions, the
 #                     60 000-row late-joiner table, QoS read-back, incompatible QoS, status events.
 #                     Each test has its own DDS domain id (listed per file), so they may run in
-#                     parallel; run them under shared/tools/netguard.
+#                     parallel; run them under the loopback guard (docs/DDS.md).
 include(GoogleTest)
 include(${PROJECT_SOURCE_DIR}/cmake/DcalnetIdlgen.cmake)
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # tests/node/bench_monitoring.sh BIN_DIR — the cost of watching and recording (prints; asserts
 # nothing). Run it inside a network namespace of its own (it opens DDS sockets), e.g.
-#   ../shared/tools/netguard tests/node/bench_monitoring.sh build/bin
+#   tests/node/bench_monitoring.sh build/bin   (run it under your loopback guard, docs/DDS.md)
 # One realtime case-ii run alone, then one with `dcalnet record` + `dcalnet watch` + one headless
 # Chromium page + one Foxglove client attached; prints each process's CPU share (utime+stime over
 # the run's wall time, from /proc) and the loop latency percentiles of both runs (network.json).
