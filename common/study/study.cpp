@@ -244,17 +244,11 @@ std::vector<std::optional<PointResult>> evaluate_all(Evaluator& ev, const std::v
 
 std::vector<Margin> margin_tasks(const Sweep& s) {
   std::vector<Margin> out;
-  std::size_t combos = 1;
-  for (const auto& a : s.axes) combos *= a.second.size();
+  const std::size_t combos = axis_combinations(s);
   for (std::size_t c = 0; c < s.cases.size(); ++c)
     for (const auto law : s.laws)
       for (std::size_t combo = 0; combo < combos; ++combo) {
-        std::vector<std::string> vals(s.axes.size());
-        std::size_t rest = combo;
-        for (std::size_t a = s.axes.size(); a-- > 0;) {
-          vals[a] = s.axes[a].second[rest % s.axes[a].second.size()];
-          rest /= s.axes[a].second.size();
-        }
+        const std::vector<std::string> vals = axis_values(s, combo);
         for (Criterion k : {Criterion::Bounded, Criterion::Tracks, Criterion::NoDrift}) {
           Margin m;
           m.case_index = c;

@@ -401,20 +401,28 @@ config::Kind kind() {
       schema(), [] { return Sweep{}; }, [](const std::filesystem::path& p) { (void)load_sweep(p); });
 }
 
-std::vector<Point> grid_points(const Sweep& s) {
-  std::vector<Point> out;
-  std::vector<std::size_t> idx(s.axes.size(), 0);
+std::size_t axis_combinations(const Sweep& s) {
   std::size_t combos = 1;
   for (const auto& a : s.axes) combos *= a.second.size();
+  return combos;
+}
+
+std::vector<std::string> axis_values(const Sweep& s, std::size_t combo) {
+  std::vector<std::string> vals(s.axes.size());
+  for (std::size_t a = s.axes.size(); a-- > 0;) {
+    vals[a] = s.axes[a].second[combo % s.axes[a].second.size()];
+    combo /= s.axes[a].second.size();
+  }
+  return vals;
+}
+
+std::vector<Point> grid_points(const Sweep& s) {
+  std::vector<Point> out;
+  const std::size_t combos = axis_combinations(s);
   for (std::size_t c = 0; c < s.cases.size(); ++c)
     for (const auto law : s.laws)
       for (std::size_t combo = 0; combo < combos; ++combo) {
-        std::vector<std::string> vals(s.axes.size());
-        std::size_t rest = combo;
-        for (std::size_t a = s.axes.size(); a-- > 0;) {
-          vals[a] = s.axes[a].second[rest % s.axes[a].second.size()];
-          rest /= s.axes[a].second.size();
-        }
+        const std::vector<std::string> vals = axis_values(s, combo);
         for (int d : s.delay_steps)
           for (double j : s.jitter_steps)
             for (double l : s.loss)

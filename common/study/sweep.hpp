@@ -121,6 +121,11 @@ struct Point {
   std::uint64_t seed = 1;
 };
 
+/// The number of combinations of the extra axes (1 without any), and combination `combo`'s values
+/// (the last axis varies fastest) — the order of grid_points and of the margin tasks.
+std::size_t axis_combinations(const Sweep& s);
+std::vector<std::string> axis_values(const Sweep& s, std::size_t combo);
+
 /// Every grid point, in a fixed order (cases, laws, axes, delay, jitter, loss, burst, seed).
 std::vector<Point> grid_points(const Sweep& s);
 

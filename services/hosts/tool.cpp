@@ -17,6 +17,17 @@ extern char** environ;
 
 namespace dcalnet::hosts {
 
+void init_child_spawnattr(posix_spawnattr_t& attr, short flags) {
+  posix_spawnattr_init(&attr);
+  sigset_t none, dfl;
+  sigemptyset(&none);
+  sigemptyset(&dfl);
+  for (int s : {SIGPIPE, SIGINT, SIGTERM, SIGHUP, SIGCHLD}) sigaddset(&dfl, s);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &dfl);
+  posix_spawnattr_setflags(&attr, static_cast<short>(POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF | flags));
+}
+
 std::string find_tool(const std::string& name) {
   if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? name : "";
   const char* env = std::getenv("PATH");
@@ -87,16 +98,7 @@ ToolResult run_tool(const std::vector<std::string>& argv, const std::string& inp
   posix_spawn_file_actions_adddup2(&fa, out.fd[1], STDOUT_FILENO);
   posix_spawn_file_actions_adddup2(&fa, err.fd[1], STDERR_FILENO);
   posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  // The caller may block signals (a service's signal thread) or ignore SIGPIPE: the tool gets the
-  // defaults back.
-  sigset_t none, dfl;
-  sigemptyset(&none);
-  sigemptyset(&dfl);
-  for (int s : {SIGPIPE, SIGINT, SIGTERM, SIGHUP, SIGCHLD}) sigaddset(&dfl, s);
-  posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setsigdefault(&attr, &dfl);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  init_child_spawnattr(attr);  // the tool gets the default signal handling back
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);

@@ -7,6 +7,8 @@
 // Why the tools and not libnftables/libmnl: a namespace switch is per thread (setns), the tools'
 // `-n NS` / `ip netns exec` do it in their own process, and their error messages ("RTNETLINK
 // answers: File exists") go straight into ours.
+#include <spawn.h>
+
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -37,5 +39,10 @@ std::string shell_quote(const std::string& s);
 
 /// Resolves a program as run_tool does ("" if not found).
 std::string find_tool(const std::string& name);
+
+/// posix_spawn attributes for a child of ours: no signal blocked and SIGPIPE/INT/TERM/HUP/CHLD at
+/// their defaults (the caller may block them on a signal thread, or ignore SIGPIPE), plus `flags`
+/// (e.g. POSIX_SPAWN_SETSID). The caller destroys `attr`.
+void init_child_spawnattr(posix_spawnattr_t& attr, short flags = 0);
 
 }  // namespace dcalnet::hosts

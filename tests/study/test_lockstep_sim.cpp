@@ -16,18 +16,14 @@
 #include "sim/runner.hpp"
 #include "trajectory/trajectory.hpp"
 
+#include "study_test_util.hpp"
+
 namespace dcalnet {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kSrc = DCALNET_SOURCE_DIR;
-
-fs::path fresh(const std::string& name) {
-  const fs::path d = fs::path(DCALNET_TEST_RUNS_DIR) / "study" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using study_test::fresh;
+using study_test::kSrc;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -8,18 +8,14 @@
 
 #include "study/study.hpp"
 
+#include "study_test_util.hpp"
+
 namespace dcalnet::study {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kSrc = DCALNET_SOURCE_DIR;
-
-fs::path fresh(const std::string& name) {
-  const fs::path d = fs::path(DCALNET_TEST_RUNS_DIR) / "study" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using study_test::fresh;
+using study_test::kSrc;
 
 /// A sweep file in `dir` whose cases point at deploy/scenarios.
 fs::path sweep_file(const fs::path& dir, const std::string& body) {
