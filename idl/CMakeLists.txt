@@ -16,7 +16,7 @@ dcalnet_idlgen(EMIT plain OUT_DIR ${_gen} OUTPUTS ${_msg_headers} ${_msg_sources
 set(_dds ${PROJECT_SOURCE_DIR}/common/dds)
 add_library(dcalnet_msg STATIC
   ${_msg_sources} ${_msg_headers}
-  ${_dds}/json_support.cpp ${_dds}/table_chunk.cpp ${_dds}/topics.cpp ${_dds}/type_info.cpp ${_dds}/wire.cpp)
+  ${_dds}/json_support.cpp ${_dds}/json_text.cpp ${_dds}/table_chunk.cpp ${_dds}/topics.cpp ${_dds}/type_info.cpp ${_dds}/wire.cpp)
 add_library(dcalnet::msg ALIAS dcalnet_msg)
 target_include_directories(dcalnet_msg PUBLIC ${_gen} ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(dcalnet_msg PUBLIC dcalnet::core nlohmann_json::nlohmann_json)

@@ -211,7 +211,7 @@ def emit_json_header(model, idl):
          '// their value names; optional members null or the value. from_json is strict: a missing or\n'
          '// unknown member, a wrong type, an out-of-range integer or an over-long vector is a\n'
          '// JsonError naming the member\'s path (e.g. "JointStateMsg.q[3]").\n'
-         '#include <nlohmann/json.hpp>\n\n#include <stdexcept>\n#include <string_view>\n\n'
+         '#include <nlohmann/json.hpp>\n\n#include <stdexcept>\n#include <string>\n#include <string_view>\n\n'
          '#include "dds/messages.hpp"\n\nnamespace dcalnet::dds {\n\n'
          'class JsonError : public std::invalid_argument {\n public:\n'
          '  using std::invalid_argument::invalid_argument;\n};\n\n']
@@ -225,6 +225,12 @@ def emit_json_header(model, idl):
         if s.hook:
             o.append(f'void to_json(nlohmann::json& j, const {s.cpp}& m);  ///< as its wire form\n'
                      f'void from_json(const nlohmann::json& j, {s.cpp}& m);\n')
+    o.append('\n/// The JSON text of to_json(m).dump(), appended to `out` without building a tree (the hot path\n'
+             '/// of tools that keep every sample; dds/json_text.hpp says how each value is written).\n')
+    for s in model.structs:
+        o.append(f'void append_json(std::string& out, const {gen_name(s)}& m);\n')
+        if s.hook:
+            o.append(f'void append_json(std::string& out, const {s.cpp}& m);  ///< as its wire form\n')
     o.append('\n/// The JSON Schema of T\'s JSON form, as text (topic types).\n'
              'template <class T>\nstd::string_view json_schema();\n')
     for s in model.topics():
@@ -297,10 +303,57 @@ def json_read_field(f, dst):
             f'    {dst}.emplace();\n    ' + json_read_elem(t.elem, src, f'*{dst}', path) + '\n  }\n')
 
 
+def text_write_elem(t, src):
+    """Statement appending the JSON text of element `src` of type t."""
+    if t.kind == 'prim':
+        if t.name in ('double', 'float'):
+            return f'jt::append_number(out, static_cast<double>({src}));'
+        return f'jt::append_int(out, {src});'
+    if t.kind == 'string':
+        return f'jt::append_string(out, {src});'
+    return f'append_json(out, {src});'
+
+
+def text_write_field(f, s, first):
+    m = f.mapping
+    t = f.type
+    src = f'm.{f.name}'
+    o = f'  jt::key(out, {cstr(f.name)}, {"true" if first else "false"});\n'
+    if m in ('scalar', 'string', 'struct'):
+        return o + '  ' + text_write_elem(t, src) + '\n'
+    if m == 'enum':
+        return o + (f'  if (const std::string_view n = enum_name({src}); !n.empty()) jt::append_string(out, n);\n'
+                    f'  else (void)js::enum_to_json({src}, {cstr(s.cpp + "." + f.name)});  // throws, as to_json\n')
+    if m == 'eigen':
+        return o + (f'  out += \'[\';\n  for (Eigen::Index i = 0; i < {src}.size(); ++i) {{\n'
+                    f'    if (i) out += \',\';\n    jt::append_number(out, {src}[i]);\n  }}\n  out += \']\';\n')
+    if m == 'vector':
+        return o + (f'  out += \'[\';\n  for (std::size_t i = 0; i < {src}.size(); ++i) {{\n'
+                    f'    if (i) out += \',\';\n    ' + text_write_elem(t.elem, f'{src}[i]') + '\n  }\n  out += \']\';\n')
+    # optional
+    return o + f'  if ({src}) {{\n    ' + text_write_elem(t.elem, f'*{src}') + '\n  } else {\n    out += "null";\n  }\n'
+
+
+def emit_json_text(model):
+    """append_json: the same value as to_json(m).dump(), keys in nlohmann's (sorted) order."""
+    o = []
+    for s in model.structs:
+        n = gen_name(s)
+        o.append(f'\nvoid append_json(std::string& out, const {n}& m) {{\n  out += \'{{\';\n')
+        for i, f in enumerate(sorted(s.fields, key=lambda f: f.name.encode())):
+            o.append(text_write_field(f, s, i == 0))
+        o.append('  out += \'}\';\n}\n')
+        if s.hook:
+            o.append(f'void append_json(std::string& out, const {s.cpp}& m) {{\n'
+                     f'  {n} w;\n  if (const char* why = to_wire(m, w))\n'
+                     f'    throw JsonError(std::string({cstr(s.cpp + ": ")}) + why);\n  append_json(out, w);\n}}\n')
+    return ''.join(o)
+
+
 def emit_json_source(model, idl):
     o = [HEADER.format(idl=idl), '#include "dds/json.hpp"\n\n#include <string>\n\n'
-         '#include "dds/json_support.hpp"\n\nnamespace dcalnet::dds {\n'
-         'namespace js = json_support;\n\nnamespace {\n']
+         '#include "dds/json_support.hpp"\n#include "dds/json_text.hpp"\n\nnamespace dcalnet::dds {\n'
+         'namespace js = json_support;\nnamespace jt = json_text;\n\nnamespace {\n']
     for s in model.structs:
         o.append(f'void read(const nlohmann::json& j, {gen_name(s)}& m, const std::string& path);\n')
     o.append('}  // namespace\n\n')
@@ -324,6 +377,7 @@ def emit_json_source(model, idl):
                      f'void from_json(const nlohmann::json& j, {s.cpp}& m) {{\n'
                      f'  {n} w;\n  read(j, w, {cstr(s.cpp)});\n  if (const char* why = from_wire(w, m))\n'
                      f'    throw JsonError(std::string({cstr(s.cpp + ": ")}) + why);\n}}\n')
+    o.append(emit_json_text(model))
     o.append('\nnamespace {\n')
     for s in model.structs:
         o.append(f'\nvoid read(const nlohmann::json& j, {gen_name(s)}& m, const std::string& path) {{\n'

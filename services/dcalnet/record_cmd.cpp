@@ -31,7 +31,7 @@
 #include "core/exit_codes.hpp"
 #include "subcommand.hpp"
 #include "web/dds_tap.hpp"
-#include "web/fast_json.hpp"
+#include "dds/json.hpp"
 #include "web/recorder.hpp"
 #include "web/tap_cli.hpp"
 
@@ -105,27 +105,27 @@ int run(const Options& o) {
     r.receive_ns = now_ns();
     r.source_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(0, info.source_timestamp_ns));
     r.stream = dds::to_string(info.writer) + "/" + t.type().key(s.data);
-    // the 1 kHz types: JSON text straight from the struct (web/fast_json.hpp), the rest as JSON values
+    // the 1 kHz types: JSON text straight from the struct (dds::append_json, dds/json.hpp), the rest as JSON values
     const std::string_view name = t.name;
     namespace tp = dds::topics;
     if (name == tp::joint_state.name) {
       const auto& m = *static_cast<const dds::JointStateMsg*>(s.data);
-      web::append_json(r.text, m);
+      dds::append_json(r.text, m);
       r.seq = m.seq;
       r.send_stamp_ns = m.send_stamp_ns;
     } else if (name == tp::torque_command.name || name == tp::applied_torque.name) {
       const auto& m = *static_cast<const dds::TorqueCommandMsg*>(s.data);
-      web::append_json(r.text, m);
+      dds::append_json(r.text, m);
       r.seq = m.seq;
       r.state_seq = m.state_seq;
       r.send_stamp_ns = m.send_stamp_ns;
     } else if (name == tp::param_estimate.name || name == tp::param_estimate_latest.name) {
       const auto& m = *static_cast<const dds::ParamEstimateMsg*>(s.data);
-      web::append_json(r.text, m);
+      dds::append_json(r.text, m);
       r.seq = m.seq;
     } else if (name == tp::plant_truth.name) {
       const auto& m = *static_cast<const dds::PlantTruthMsg*>(s.data);
-      web::append_json(r.text, m);
+      dds::append_json(r.text, m);
       r.seq = m.seq;
     } else {
       r.json = s.to_json();

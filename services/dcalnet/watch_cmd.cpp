@@ -30,7 +30,7 @@
 #include "subcommand.hpp"
 #include "live/run_view.hpp"
 #include "web/dds_tap.hpp"
-#include "web/fast_json.hpp"
+#include "dds/json.hpp"
 #include "web/tap_cli.hpp"
 #include "web/web_server.hpp"
 
@@ -76,7 +76,7 @@ struct Typed final : web::LiveSample {
     else if constexpr (std::is_same_v<M, dds::ParamEstimateMsg>) v.on_estimate(m.t, span(m.theta_hat), m.law);
     else v.on_truth(m.t, span(m.theta), m.payload_mass, span(m.q), span(m.qd));
   }
-  void write_json(std::string& out) const override { web::append_json(out, m); }
+  void write_json(std::string& out) const override { dds::append_json(out, m); }
   M m;
 };
 

@@ -34,8 +34,8 @@ target_link_libraries(dcalnet_web PUBLIC dcalnet::live nlohmann_json::nlohmann_j
 set_source_files_properties(web_server.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 
 # The recorder's core (samples → MCAP with loss accounting): pure, so its tests run without DDS.
-# fast_json: the 1 kHz messages' JSON text straight from the structs (no nlohmann tree per sample).
-add_library(dcalnet_recorder STATIC recorder.cpp fast_json.cpp)
+# (The 1 kHz messages' JSON text comes from the generated dds::append_json, dds/json.hpp.)
+add_library(dcalnet_recorder STATIC recorder.cpp)
 add_library(dcalnet::recorder ALIAS dcalnet_recorder)
 target_include_directories(dcalnet_recorder PUBLIC ${PROJECT_SOURCE_DIR}/services ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(dcalnet_recorder PUBLIC dcalnet::mcap dcalnet::live dcalnet::msg nlohmann_json::nlohmann_json

@@ -1,6 +1,7 @@
 #include "web/recorder.hpp"
 
-#include "web/fast_json.hpp"
+#include "dds/json.hpp"
+#include "dds/json_text.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -96,7 +97,7 @@ void McapRecorder::write_one(RecordSample& s) {
     if (st_seq == state_seq && st_stamp != 0 && cmd != 0) {
       latency_text_.clear();
       latency_text_ += "{\"command_stamp_ns\":" + std::to_string(cmd) + ",\"latency_us\":";
-      append_number(latency_text_, static_cast<double>(cmd - st_stamp) * 1e-3);
+      dds::json_text::append_number(latency_text_, static_cast<double>(cmd - st_stamp) * 1e-3);
       latency_text_ += ",\"state_seq\":" + std::to_string(st_seq) + ",\"state_stamp_ns\":" + std::to_string(st_stamp) + "}";
       w_.write(latency_channel_, next_seq_.back()++, s.receive_ns, s.source_ns, latency_text_);
     }

@@ -1,5 +1,5 @@
 // The generated message code without DDS (label unit): every topic type's probe samples survive
-// to_json -> text -> from_json bit for bit; from_json refuses bad input naming the member; the
+// to_json -> text -> from_json bit for bit, and append_json writes the same JSON; from_json refuses bad input naming the member; the
 // type registry, the topic table, link traits and the table chunk's hook agree with the IDL.
 #include <gtest/gtest.h>
 
@@ -50,6 +50,22 @@ TYPED_TEST(MsgJson, ProbeSamplesRoundTripThroughJsonTextBitIdentical) {
       json k;
       dds::type_info<T>().to_json(&s, k);
       EXPECT_EQ(k, j);
+    }
+  }
+}
+
+TYPED_TEST(MsgJson, AppendJsonWritesTheSameTextAsToJson) {
+  using T = TypeParam;
+  if constexpr (kIsMsg<T>) {
+    // The generated text writer (the recording tools' hot path) against nlohmann's dump of
+    // to_json: the same text byte for byte, on the probes' NaN / ±inf / −0.0 / denormal doubles,
+    // empty and long vectors, null and present optionals, escaped strings.
+    for (std::uint64_t i = 0; i < 60; ++i) {
+      const T s = dds::probe::make_sample<T>(i);
+      std::string text;
+      dds::append_json(text, s);
+      const json want = s;
+      ASSERT_EQ(json::parse(text).dump(), want.dump()) << dds::type_info<T>().name << " sample " << i << ": " << text.substr(0, 400);
     }
   }
 }

@@ -27,7 +27,7 @@ std::vector<web::RecordTopic> topics() {
 }  // namespace
 
 // Both ways a sample comes in: a JSON value, or its text with the seq / stamp fields beside it
-// (the record command's hot path, web/fast_json.hpp): the same file and the same report.
+// (the record command's hot path, dds::append_json): the same file and the same report.
 TEST(McapRecorder, OneMessagePerSampleGapsReportedLatencyDerived) {
  for (const bool as_text : {false, true}) {
   SCOPED_TRACE(as_text ? "text samples" : "json samples");

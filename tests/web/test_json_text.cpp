@@ -1,4 +1,4 @@
-// web::append_json (the recorder's hot path) against the generated dds::to_json: the same JSON
+// dds::append_json (the recorder's and the watcher's hot path) against dds::to_json: the same JSON
 // value for every field, on random values and the edge cases of a double's text form.
 #include <gtest/gtest.h>
 
@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 
 #include "dds/json.hpp"
-#include "web/fast_json.hpp"
 
 namespace dcalnet {
 namespace {
@@ -28,7 +27,7 @@ const double kEdges[] = {0.0, -0.0, 1.0, -3.0, 1e21, 1e22, 1e-7, 0.1, 1.0 / 3.0,
 template <class M>
 void expect_same(const M& m) {
   std::string text;
-  web::append_json(text, m);
+  dds::append_json(text, m);
   json want;
   dds::to_json(want, m);
   const json got = json::parse(text);  // throws (fails the test) on invalid JSON
