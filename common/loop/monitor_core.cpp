@@ -1,7 +1,12 @@
 #include "loop/monitor_core.hpp"
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cmath>
+#include <fstream>
+
+#include <spdlog/spdlog.h>
 
 #include "analysis/metrics.hpp"
 #include "dds/json.hpp"
@@ -21,6 +26,15 @@ StepAligner::StepAligner(int n, int r, const ParamVec& theta_hat0, std::size_t w
 }
 
 void StepAligner::make_room(std::uint64_t seq) {
+  if (joining_) {  // not joined yet: nothing is recorded before the join, the oldest steps go
+    while (seq >= next_ + ring_.size()) {
+      Slot& s = ring_[next_ % ring_.size()];
+      if (s.seq == next_) counters_.before_join += int(s.truth) + int(s.est) + int(s.applied);
+      s.truth = s.est = s.applied = false;
+      ++next_;
+    }
+    return;
+  }
   // Data ran a whole window ahead of the oldest incomplete row: emit rows with what they have.
   while (seq >= next_ + ring_.size()) {
     AlignedRow row;
@@ -95,7 +109,75 @@ bool StepAligner::next(AlignedRow& out, bool force) {
   return pop_slot(out, force);
 }
 
+void StepAligner::resume_at(std::uint64_t seq, const AlignedRow& last) {
+  next_ = seq;
+  horizon_ = std::max(horizon_, seq);
+  join_from_ = seq;
+  joining_ = true;
+  if (last.q.size() > 0) {
+    last_truth_.t = last.t;
+    last_truth_.q = last.q;
+    last_truth_.qd = last.qd;
+    last_truth_.theta = last.theta;
+    last_truth_.payload_mass = last.payload;
+    have_truth_ = true;
+  }
+  if (last.theta_hat.size() > 0) last_theta_hat_ = last.theta_hat;
+  if (last.tau.size() > 0) last_tau_ = last.tau;
+}
+
+void StepAligner::add_gap(std::uint64_t from, std::uint64_t to) {
+  if (to <= from) return;
+  if (!gaps_.empty() && gaps_.back().to == from) gaps_.back().to = to;  // one range, not two
+  else gaps_.push_back({from, to});
+}
+
+std::uint64_t StepAligner::gap_rows() const {
+  std::uint64_t n = 0;
+  for (const auto& g : gaps_) n += g.to - g.from;
+  return n;
+}
+
+void StepAligner::close_gap(std::uint64_t target) {
+  if (next_ >= target) return;
+  if (joining_) {
+    joining_ = false;
+    add_gap(join_from_, target);
+  } else {
+    add_gap(next_, target);
+  }
+  next_ = target;
+}
+
+bool StepAligner::try_join() {
+  // The first step the running loop gave all three for; after kJoinPatience steps without one
+  // (a controller that answers no state), the first with truth and applied.
+  const auto complete_at = [&](bool need_est) -> std::optional<std::uint64_t> {
+    for (std::uint64_t q = next_; q < horizon_ && q < next_ + ring_.size(); ++q) {
+      const Slot& s = ring_[q % ring_.size()];
+      if (s.seq == q && s.truth && s.applied && (s.est || !need_est)) return q;
+    }
+    return std::nullopt;
+  };
+  auto j = complete_at(true);
+  if (!j) {
+    j = complete_at(false);
+    if (j && horizon_ <= *j + kJoinPatience) j.reset();  // an estimate may still come
+  }
+  if (!j) return false;
+  for (std::uint64_t q = next_; q < *j; ++q) {  // partly known steps of the gap: not recorded
+    Slot& s = ring_[q % ring_.size()];
+    if (s.seq == q) counters_.before_join += int(s.truth) + int(s.est) + int(s.applied);
+    s.truth = s.est = s.applied = false;
+  }
+  add_gap(join_from_, *j);
+  next_ = *j;
+  joining_ = false;
+  return true;
+}
+
 bool StepAligner::pop_slot(AlignedRow& out, bool force) {
+  if (joining_ && !try_join()) return false;
   Slot& s = ring_[next_ % ring_.size()];
   const bool mine = s.seq == next_;
   const bool truth = mine && s.truth, est = mine && s.est, applied = mine && s.applied;
@@ -181,6 +263,7 @@ MonitorCore::MonitorCore(const MonitorConfig& cfg)
       aligner_(arm_->dof(), arm_->param_count(),
                control::is_adaptive(cfg.law) ? cfg.scenario.theta_hat0 : cfg.scenario.theta_fixed(*arm_),
                cfg.window),
+      resume_(prepare_resume(cfg)),
       rec_([&] {
         sim::RecorderConfig rc;
         rc.dir = cfg.out_dir;
@@ -193,6 +276,202 @@ MonitorCore::MonitorCore(const MonitorConfig& cfg)
       dwell_(arm_->param_count()) {
   smp_.resize(arm_->dof(), arm_->param_count());
   status_.robot_id = 0;
+  if (resume_.active) {
+    apply_checkpoint();
+    replay();
+  }
+}
+
+// --- a resumed life --------------------------------------------------------------------------------
+
+namespace {
+constexpr const char* kCheckpointFile = "monitor.resume.json";
+constexpr std::size_t kCsvFields = 17;  // kTimeseriesHeader: t, q×2, qd×2, xd×2, vd×2, Θ̂×3, Θ×3, τ×2
+
+std::uint64_t u64_or(const nlohmann::json& j, const char* key, std::uint64_t dflt = 0) {
+  if (!j.is_object()) return dflt;
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number_unsigned() ? it->get<std::uint64_t>() : dflt;
+}
+
+/// Parses one CSV line of kCsvFields doubles; false if it is not one.
+bool parse_row(const std::string& line, std::array<double, kCsvFields>& v) {
+  const char* p = line.data();
+  const char* end = p + line.size();
+  for (std::size_t i = 0; i < kCsvFields; ++i) {
+    const auto r = std::from_chars(p, end, v[i]);
+    if (r.ec != std::errc() || !std::isfinite(v[i])) return false;
+    p = r.ptr;
+    if (i + 1 < kCsvFields) {
+      if (p == end || *p != ',') return false;
+      ++p;
+    }
+  }
+  return p == end;
+}
+}  // namespace
+
+ResumeInfo MonitorCore::prepare_resume(const MonitorConfig& cfg) {
+  ResumeInfo r;
+  if (!cfg.resume || cfg.out_dir.empty()) return r;
+  r.active = true;
+  namespace fs = std::filesystem;
+  const fs::path dir = cfg.out_dir;
+  const fs::path ts = dir / "timeseries.csv", part = dir / "timeseries.csv.partial", prev = dir / "timeseries.csv.prev";
+  std::error_code ec;
+  if (fs::exists(prev, ec)) {
+    // A life died while replaying it: .prev is the whole record, the partial a copy of its start.
+    fs::remove(part, ec);
+  } else if (fs::exists(part, ec)) {
+    fs::rename(part, prev);
+  } else if (fs::exists(ts, ec)) {  // a previous life that ended (or was ended) cleanly
+    fs::rename(ts, prev);
+  }
+  if (fs::exists(prev, ec)) r.prev = prev;
+  const fs::path cp = dir / kCheckpointFile;
+  if (fs::exists(cp, ec)) {
+    try {
+      std::ifstream f(cp);
+      r.checkpoint = nlohmann::json::parse(f);
+      if (!r.checkpoint.is_object()) throw std::runtime_error("not a JSON object");
+    } catch (const std::exception& err) {
+      r.checkpoint = nullptr;
+      r.checkpoint_problem = cp.string() + ": " + err.what();
+    }
+  }
+  r.lives = static_cast<int>(u64_or(r.checkpoint, "lives", 1)) + 1;
+  return r;
+}
+
+void MonitorCore::apply_checkpoint() {
+  // The counters of the previous lives that the CSV cannot give back. Loaded before the replay:
+  // the alarms they hold are latched, so the replay does not raise them again.
+  const nlohmann::json& c = resume_.checkpoint;
+  if (!c.is_object()) return;
+  hold_rows_ = u64_or(c, "hold_rows");
+  safe_hold_rows_ = u64_or(c, "safe_hold_rows");
+  cmd_rows_ = u64_or(c, "cmd_rows");
+  safe_hold_episodes_ = u64_or(c, "safe_hold_episodes");
+  estimates_ = u64_or(c, "estimates");
+  alarms_ = static_cast<std::uint32_t>(u64_or(c, "alarms"));
+  status_.alarms = alarms_;
+  if (const auto it = c.find("alarm_log"); it != c.end() && it->is_array())
+    for (const auto& a : *it)
+      if (a.is_object() && a.contains("t") && a.contains("text") && a["t"].is_number() && a["text"].is_string())
+        alarm_log_.emplace_back(a["t"].get<double>(), a["text"].get<std::string>());
+  auto& a = aligner_.counters();
+  a.estimate_carried = u64_or(c, "estimate_carried");
+  a.truth_missing = u64_or(c, "truth_missing");
+  a.applied_missing = u64_or(c, "applied_missing");
+  a.late = u64_or(c, "late_samples");
+  a.duplicates = u64_or(c, "duplicates");
+  a.forced = u64_or(c, "forced_rows");
+  a.before_join = u64_or(c, "before_join_samples");
+}
+
+void MonitorCore::replay() {
+  namespace fs = std::filesystem;
+  AlignedRow last;
+  std::uint64_t next = 0;  // the next plant step of the record
+  const std::uint64_t ckpt_rows = u64_or(resume_.checkpoint, "rows");
+  if (!resume_.prev.empty()) {
+    if (cfg_.scenario.record_every() != 1) {
+      // Decimated rows cannot be recorded again (the metrics need every step): the previous
+      // record stays beside this one, never overwritten; this life records from its join.
+      const fs::path keep = cfg_.out_dir / ("timeseries.life" + std::to_string(resume_.lives - 1) + ".csv");
+      fs::rename(resume_.prev, keep);
+      resume_.kept_beside.push_back(keep);
+      resume_.replay_stopped = "record_period > control_period: the previous record is kept beside as " +
+                               keep.filename().string();
+    } else {
+      std::ifstream f(resume_.prev, std::ios::binary);
+      std::string line;
+      std::size_t lineno = 0;
+      std::array<double, kCsvFields> v{};
+      const double period = cfg_.scenario.control_period;
+      const int n = arm_->dof(), r = arm_->param_count();
+      while (std::getline(f, line)) {
+        ++lineno;
+        if (lineno == 1) {
+          if (line != sim::kTimeseriesHeader)
+            throw std::runtime_error(resume_.prev.string() + ":1: header = '" + line +
+                                     "': not a timeseries.csv (expected '" + sim::kTimeseriesHeader + "')");
+          continue;
+        }
+        if (f.eof()) {  // no newline: a row the killed life was writing; its step is in the gap
+          resume_.replay_stopped = resume_.prev.string() + ":" + std::to_string(lineno) + ": a partly written row";
+          break;
+        }
+        if (!parse_row(line, v)) {
+          resume_.replay_stopped = resume_.prev.string() + ":" + std::to_string(lineno) + ": not a row of " +
+                                   std::to_string(kCsvFields) + " finite numbers: '" + line.substr(0, 80) + "'";
+          spdlog::warn("monitor: {}; the record resumes from the row before", resume_.replay_stopped);
+          break;
+        }
+        // Row k has t = k·period; a row carried without its truth repeats the previous t.
+        const auto by_t = static_cast<std::uint64_t>(std::max(0.0, std::round(v[0] / period)));
+        const std::uint64_t seq = std::max(next, by_t);
+        if (seq > next) aligner_.add_gap(next, seq);
+        last.seq = seq;
+        last.t = v[0];
+        last.q = Eigen::Map<const Vec>(&v[1], n);
+        last.qd = Eigen::Map<const Vec>(&v[3], n);
+        last.theta_hat = Eigen::Map<const ParamVec>(&v[9], r);
+        last.theta = Eigen::Map<const ParamVec>(&v[12], r);
+        last.tau = Eigen::Map<const Vec>(&v[15], n);
+        last.applied.clear();  // its kind is in the checkpoint's counters, not in the CSV
+        record(last);
+        ++resume_.replayed_rows;
+        next = seq + 1;
+      }
+      rec_.flush();
+      fs::remove(resume_.prev);  // every row of it is in this life's file now
+      resume_.prev.clear();
+    }
+  }
+  aligner_.counters().rows = resume_.replayed_rows;
+  if (resume_.replayed_rows > ckpt_rows) resume_.unclassified_rows = resume_.replayed_rows - ckpt_rows;
+  aligner_.resume_at(next, last);
+  since_status_ = 0;
+  status_due_ = false;
+  flush();
+  spdlog::info("monitor: life {} resumes the record: {} rows of the previous life recorded again, joining "
+               "the running loop after step {}{}",
+               resume_.lives, resume_.replayed_rows, next,
+               resume_.replay_stopped.empty() ? "" : " (" + resume_.replay_stopped + ")");
+}
+
+void MonitorCore::flush() {
+  rec_.flush();
+  if (cfg_.out_dir.empty() || finished_) return;
+  using nlohmann::json;
+  const auto& a = aligner_.counters();
+  json log = json::array();
+  for (const auto& [t, text] : alarm_log_) log.push_back({{"t", t}, {"text", text}});
+  const json c = {{"lives", resume_.lives},
+                  {"rows", rec_.samples()},
+                  {"next_seq", aligner_.next_seq()},
+                  {"hold_rows", hold_rows_},
+                  {"safe_hold_rows", safe_hold_rows_},
+                  {"cmd_rows", cmd_rows_},
+                  {"safe_hold_episodes", safe_hold_episodes_},
+                  {"estimates", estimates_},
+                  {"alarms", alarms_},
+                  {"alarm_log", log},
+                  {"estimate_carried", a.estimate_carried},
+                  {"truth_missing", a.truth_missing},
+                  {"applied_missing", a.applied_missing},
+                  {"late_samples", a.late},
+                  {"duplicates", a.duplicates},
+                  {"forced_rows", a.forced},
+                  {"before_join_samples", a.before_join}};
+  sim::write_file_atomic(cfg_.out_dir / kCheckpointFile, c.dump() + "\n");
+}
+
+nlohmann::json MonitorCore::record_json() const {
+  nlohmann::json g = nlohmann::json::array();
+  for (const auto& r : aligner_.gaps()) g.push_back({{"from", r.from}, {"to", r.to}});
+  return {{"lives", resume_.lives}, {"rows", rows()}, {"gap_rows", gap_rows()}, {"gaps", g}};
 }
 
 MonitorCore::~MonitorCore() = default;
@@ -423,7 +702,19 @@ nlohmann::json MonitorCore::network_json() const {
       {"monitor",
        {{"rows", a.rows}, {"estimates", estimates_}, {"estimate_carried", a.estimate_carried},
         {"truth_missing", a.truth_missing}, {"applied_missing", a.applied_missing},
-        {"late_samples", a.late}, {"duplicates", a.duplicates}, {"forced_rows", a.forced}}},
+        {"late_samples", a.late}, {"duplicates", a.duplicates}, {"forced_rows", a.forced},
+        {"lives", resume_.lives}, {"gap_rows", gap_rows()}, {"gaps", record_json()["gaps"]},
+        {"before_join_samples", a.before_join},
+        {"resume", resume_.active ? json{{"replayed_rows", resume_.replayed_rows},
+                                         {"unclassified_rows", resume_.unclassified_rows},
+                                         {"replay_stopped", resume_.replay_stopped},
+                                         {"checkpoint_problem", resume_.checkpoint_problem},
+                                         {"kept_beside", [&] {
+                                            json k = json::array();
+                                            for (const auto& f : resume_.kept_beside) k.push_back(f.filename().string());
+                                            return k;
+                                          }()}}
+                                   : json(nullptr)}}},
       {"alarms", {{"bits", alarms_}, {"raised", alarms}}},
   };
 }
@@ -435,9 +726,13 @@ nlohmann::json MonitorCore::finish(bool complete, const std::string& reason, con
   nlohmann::json x = extra;
   x["steps"] = rec_.samples();
   x["alarms"] = alarms_;
+  x["record"] = record_json();
   summary_ = rec_.finish(x, complete && !stopped_);
-  if (!cfg_.out_dir.empty())
+  if (!cfg_.out_dir.empty()) {
     sim::write_file_atomic(cfg_.out_dir / "network.json", network_json().dump(2) + "\n");
+    std::error_code ec;  // the run folder is whole: a later life has nothing to resume
+    std::filesystem::remove(cfg_.out_dir / kCheckpointFile, ec);
+  }
   return summary_;
 }
 

@@ -16,6 +16,17 @@
 // what it has (missing parts carried, counted). Rows go to sim::Recorder exactly as the
 // in-process loop feeds it, so an unimpaired lockstep run writes the same timeseries.csv.
 //
+// A restarted monitor (MonitorConfig::resume) continues the record of its previous life: that
+// life's rows (timeseries.csv.partial — or .csv, or a .prev a life died replaying) are moved to
+// timeseries.csv.prev, read back and recorded again exactly as they were (%.17g round-trips, the
+// rest is recomputed: same bytes, same metrics), then .prev is removed; the counters of rows not
+// in the CSV (hold/cmd/safe hold, estimates, alarms) come from the checkpoint monitor.resume.json
+// that flush() writes. It then joins the running loop: the first seq from which truth, applied
+// torque and estimate are all present (or truth and applied, after kJoinPatience rows without an
+// estimate) is its first row; the steps in between are a gap. Gaps — [from, to) of plant steps
+// the record does not hold, with the rows recorded they add up to the plant's steps — are
+// reported in network.json "monitor" and summary.json "record".
+//
 // Along the run (every status_every rows): V of the law's Lyapunov function ((24)/(46)/(56)/(67)),
 // |Θ̃|, the PE index λ_min(∫W_dᵀW_d) over pe_window (Recorder), and the dwell drift |ΔΘ̂| (analysis::
 // DwellDrift); alarms (kAlarm* bits, thresholds from the experiment's monitor policy) on drift,
@@ -66,6 +77,12 @@ struct AlignedRow {
   bool estimate_carried = false, truth_missing = false, applied_missing = false;
 };
 
+/// Plant steps [from, to) the record does not hold.
+struct StepRange {
+  std::uint64_t from = 0, to = 0;
+  bool operator==(const StepRange&) const = default;
+};
+
 struct AlignerCounters {
   std::uint64_t rows = 0;
   std::uint64_t estimate_carried = 0;  ///< rows without their own estimate
@@ -73,6 +90,7 @@ struct AlignerCounters {
   std::uint64_t late = 0;              ///< samples for rows already emitted (dropped)
   std::uint64_t duplicates = 0;
   std::uint64_t forced = 0;            ///< rows emitted because the window was full
+  std::uint64_t before_join = 0;       ///< samples of steps in a resumed life's join gap (dropped)
 };
 
 class StepAligner {
@@ -90,8 +108,23 @@ class StepAligner {
   /// Highest seq any sample referred to (+1), i.e. rows that could still be emitted.
   std::uint64_t horizon() const { return horizon_; }
   const AlignerCounters& counters() const { return counters_; }
+  AlignerCounters& counters() { return counters_; }
+
+  /// A resumed life: rows before `seq` are recorded already (the previous life's, carried values
+  /// from `last`); the next row is the first complete one the running loop sends (a gap before it).
+  void resume_at(std::uint64_t seq, const AlignedRow& last);
+  bool joining() const { return joining_; }
+  /// Rows up to `target` that will never come (the run ended): the final gap.
+  void close_gap(std::uint64_t target);
+  /// Steps the record does not hold, in order.
+  const std::vector<StepRange>& gaps() const { return gaps_; }
+  void add_gap(std::uint64_t from, std::uint64_t to);
+  std::uint64_t gap_rows() const;
+  /// Rows a joining life waits for an estimate before it joins on truth + applied alone.
+  static constexpr std::uint64_t kJoinPatience = 1000;
 
  private:
+  bool try_join();  ///< joining: the first complete row in the ring becomes next_
   struct Slot {
     std::uint64_t seq = 0;
     bool truth = false, est = false, applied = false;
@@ -115,6 +148,9 @@ class StepAligner {
   bool have_truth_ = false;
   std::vector<AlignedRow> forced_;  ///< rows pushed out by make_room, emitted first
   AlignerCounters counters_;
+  bool joining_ = false;
+  std::uint64_t join_from_ = 0;
+  std::vector<StepRange> gaps_;
 };
 
 struct MonitorConfig {
@@ -123,6 +159,21 @@ struct MonitorConfig {
   std::filesystem::path out_dir;  ///< "" = nothing written
   MonitorThresholds thresholds;
   std::size_t window = 8192;
+  /// A later life of the run's monitor: continue the record in out_dir (see above).
+  bool resume = false;
+};
+
+/// What a resumed life found of its previous lives (network.json "monitor.resume").
+struct ResumeInfo {
+  bool active = false;
+  std::filesystem::path prev;       ///< the previous record being replayed ("" = none)
+  nlohmann::json checkpoint;        ///< monitor.resume.json of the previous life (null = none)
+  std::string checkpoint_problem;   ///< why it could not be read ("" = fine or absent)
+  int lives = 1;                    ///< this life's number
+  std::uint64_t replayed_rows = 0;  ///< rows of the previous record recorded again
+  std::uint64_t unclassified_rows = 0;  ///< replayed rows past the checkpoint (applied kind unknown)
+  std::string replay_stopped;       ///< why reading stopped before the file's end ("" = at its end)
+  std::vector<std::filesystem::path> kept_beside;  ///< previous records not replayable, kept
 };
 
 class MonitorCore {
@@ -146,7 +197,17 @@ class MonitorCore {
   /// Returns the rows processed. Calls `on_status` every status_every rows.
   std::size_t process(bool force = false, std::uint64_t until = 0);
   /// Every row recorded so far reaches the run folder's files (Recorder::flush).
-  void flush() { rec_.flush(); }
+  /// and the checkpoint monitor.resume.json (what a restarted life needs) is rewritten.
+  void flush();
+  /// A resumed life still waiting for its first complete row of the running loop.
+  bool joining() const { return aligner_.joining(); }
+  /// The run ended after `target` plant steps: rows not recorded by then are a gap.
+  void close_gap(std::uint64_t target) { aligner_.close_gap(target); }
+  const std::vector<StepRange>& gaps() const { return aligner_.gaps(); }
+  std::uint64_t gap_rows() const { return aligner_.gap_rows(); }
+  const ResumeInfo& resume_info() const { return resume_; }
+  /// {lives, rows, gap_rows, gaps: [{from, to}]} (summary.json "record", launcher.json "record").
+  nlohmann::json record_json() const;
   /// True when a status sample is due (then status() is fresh).
   bool take_status_due();
   const dds::AdaptationStatusMsg& status() const { return status_; }
@@ -173,11 +234,16 @@ class MonitorCore {
   void raise(std::uint32_t bit, double t, const std::string& text, bool event = false);
   void record(const AlignedRow& row);
   void update_status(const AlignedRow& row);
+  /// Before the Recorder opens its files: moves the previous life's record to .prev.
+  static ResumeInfo prepare_resume(const MonitorConfig& cfg);
+  void replay();  ///< the previous record, row by row, into the recorder
+  void apply_checkpoint();
 
   MonitorConfig cfg_;
   std::shared_ptr<const model::ArmModel> arm_;
   std::unique_ptr<trajectory::Trajectory> traj_;
   StepAligner aligner_;
+  ResumeInfo resume_;  // before rec_: its files are moved away before rec_ opens new ones
   sim::Recorder rec_;
   analysis::DwellDrift dwell_;
   analysis::Sample smp_;

@@ -847,6 +847,16 @@ void Run::write_launcher_json(int exit_code) {
   int restarts = 0;
   for (const auto& r : sup_.records()) restarts += r.restarts();
   j["restarts_total"] = restarts;
+  // The record's completeness, as the monitor wrote it: the plant steps it does not hold, [from,
+  // to) (a restarted monitor's outage; rows + gap_rows = steps done). null: no network.json.
+  {
+    const json net = read_json_file(out_ / "network.json");
+    const json* m = net.is_object() && net.contains("monitor") ? &net["monitor"] : nullptr;
+    j["record"] = m && m->is_object() && m->contains("gaps")
+                      ? json{{"rows", m->value("rows", json(nullptr))}, {"lives", m->value("lives", json(nullptr))},
+                             {"gap_rows", m->value("gap_rows", json(nullptr))}, {"gaps", (*m)["gaps"]}}
+                      : json(nullptr);
+  }
   if (o_.extend_report) o_.extend_report(j);
   std::ofstream(out_ / "launcher.json") << j.dump(2) << "\n";
 }
@@ -886,6 +896,7 @@ experiment::Experiment resolve(const LaunchOptions& o) {
 std::vector<std::string> run_folder_entries() {
   return {"launcher.json", "experiment.yaml", "timeseries.csv", "analysis.csv", "summary.json",
           "scenario.yaml", "network.json", "timeseries.csv.partial", "analysis.csv.partial", "logs",
+          "timeseries.csv.prev", "monitor.resume.json",
           "run.mcap", "recording.json", "watch.json"};
 }
 
@@ -909,7 +920,9 @@ std::string preflight(const LaunchOptions& o, const experiment::Experiment& e, c
       return "service program " + exe.string() + " not found (build it, or set --bin-dir)";
   }
   if (!o.force) {
-    for (const char* f : {"launcher.json", "timeseries.csv", "experiment.yaml"})
+    // A monitor's unfinished record too: a new run's monitor would take it for its own earlier life.
+    for (const char* f : {"launcher.json", "timeseries.csv", "experiment.yaml", "timeseries.csv.partial",
+                          "timeseries.csv.prev", "monitor.resume.json"})
       if (fs::exists(out / f))
         return out.string() + " already holds a run (" + f + " exists): choose another --out, or --force to replace it";
   }
@@ -939,7 +952,9 @@ int run_launch(const LaunchOptions& o) {
     for (const auto& f : run_folder_entries()) fs::remove_all(out / f, ec);
     if (fs::exists(out, ec))
       for (const auto& entry : fs::directory_iterator(out, ec))
-        if (entry.path().filename().string().rfind("fig_", 0) == 0) fs::remove(entry.path(), ec);
+        if (const std::string n = entry.path().filename().string();
+            n.rfind("fig_", 0) == 0 || n.rfind("timeseries.life", 0) == 0)  // figures; records kept beside
+          fs::remove(entry.path(), ec);
   }
   LaunchOptions resolved = o;
   resolved.bin_dir = bin_dir;

@@ -19,6 +19,10 @@ void MonitorService::on_configure() {
   mc.out_dir = out_;
   mc.thresholds = e_.monitor;
   std::filesystem::create_directories(out_);
+  // A record in --out is a previous life's of this run (launch refuses a folder holding one):
+  // this life continues it (MonitorCore: replay, then join the running loop).
+  for (const char* f : {"timeseries.csv.partial", "timeseries.csv.prev", "timeseries.csv", "monitor.resume.json"})
+    if (std::filesystem::exists(out_ / f)) mc.resume = true;
   core_ = std::make_unique<MonitorCore>(mc);
   auto& tele = node_.telemetry();
   truth_r_ = tele.create_reader(dds::topics::plant_truth, node_.qos(dds::topics::plant_truth));
@@ -27,7 +31,10 @@ void MonitorService::on_configure() {
   links_r_ = tele.create_reader(dds::topics::link_stats, node_.qos(dds::topics::link_stats));
   hb_r_ = tele.create_reader(dds::topics::heartbeat, node_.qos(dds::topics::heartbeat));
   stats_r_ = tele.create_reader(dds::topics::service_stats, node_.qos(dds::topics::service_stats));
-  status_w_ = tele.create_writer(dds::topics::adaptation_status, node_.qos(dds::topics::adaptation_status));
+  // A resumed life reports rows only once it has joined: until then the lockstep plant must not
+  // wait for it (it waits only while a status writer is matched).
+  if (!core_->joining())
+    status_w_ = tele.create_writer(dds::topics::adaptation_status, node_.qos(dds::topics::adaptation_status));
   latest_w_ = tele.create_writer(dds::topics::param_estimate_latest, node_.qos(dds::topics::param_estimate_latest));
   truth_r_->on_event([this](const dds::Event& ev) {
     if (ev.kind == dds::Event::Kind::SampleLost) lost_events_ = static_cast<std::uint64_t>(ev.count);
@@ -41,7 +48,9 @@ void MonitorService::on_configure() {
   stats_r_->on_data([this](const dds::ServiceStatsMsg& m) {
     if (m.experiment_id == e_.robot_id) stats_.push(m);  // another experiment's are not this run's
   });
-  node_.set_detail("recording into " + out_.string());
+  node_.set_detail(core_->joining() ? "resuming the record in " + out_.string() + " (life " +
+                                          std::to_string(core_->resume_info().lives) + ")"
+                                    : "recording into " + out_.string());
 }
 
 void MonitorService::drain() {
@@ -73,10 +82,19 @@ void MonitorService::drain() {
   while (links_.pop(lm_)) core_->on_link_stats(lm_);
 }
 
+void MonitorService::write_status() {
+  if (!status_w_ && !core_->joining()) {
+    status_w_ = node_.telemetry().create_writer(dds::topics::adaptation_status, node_.qos(dds::topics::adaptation_status));
+    spdlog::info("joined the running loop: step {} is this life's first row; gaps {}", core_->next_seq(),
+                 core_->record_json()["gaps"].dump());
+  }
+  if (status_w_ && core_->take_status_due()) status_w_->write(core_->status());
+}
+
 void MonitorService::watch() {
   drain();
   core_->process();
-  if (core_->take_status_due()) status_w_->write(core_->status());
+  write_status();
   const double now = wall();
   if (now >= next_flush_) {  // a killed monitor (or launcher) loses at most this much of the record
     next_flush_ = now + kFlushPeriodS;
@@ -92,6 +110,7 @@ void MonitorService::watch() {
 Lifecycle::Update MonitorService::on_update() {
   watch();
   if (plant_done_ && core_->next_seq() >= target_) {
+    core_->close_gap(target_);
     complete_ = true;
     return Update::Finished;
   }
@@ -100,6 +119,7 @@ Lifecycle::Update MonitorService::on_update() {
     reason_ = plant_done_ ? "rows missing after the plant finished" : "the plant's final counters never came";
     spdlog::warn("{}: recorded {} of {}; writing what there is", reason_, core_->next_seq(), target_);
     core_->process(true, target_);
+    core_->close_gap(target_);  // what never came is a gap of the record, reported
     complete_ = core_->next_seq() >= target_;
     return Update::Finished;
   }
@@ -129,11 +149,12 @@ std::string MonitorService::on_deactivate(bool finished) {
       {"sample_lost_events", lost_events_.load()},
       {"mailbox_dropped", truths_.dropped() + estimates_.dropped() + applied_.dropped()}};
   core_->finish(run_complete, reason_.empty() ? "plant ended early" : reason_, extra);
-  if (core_->take_status_due()) status_w_->write(core_->status());
-  status_w_->wait_for_acknowledgments(1s);
+  write_status();
+  if (status_w_) status_w_->wait_for_acknowledgments(1s);
   latest_w_->wait_for_acknowledgments(500ms);
-  spdlog::info("run folder {} written: {} rows, alarms 0x{:x}{}", out_.string(), core_->rows(), core_->alarms(),
-               run_complete ? "" : " (incomplete)");
+  spdlog::info("run folder {} written: {} rows, alarms 0x{:x}{}{}", out_.string(), core_->rows(), core_->alarms(),
+               run_complete ? "" : " (incomplete)",
+               core_->gap_rows() ? ", steps not recorded: " + core_->record_json()["gaps"].dump() : "");
   return "done";
 }
 

@@ -33,6 +33,13 @@
 // and records from then on; finishes when the plant reports done (heartbeat Stopped "done" and its
 // final ServiceStats: steps_done) and every row up to its last step is recorded (or 3 s after the
 // "done", with what it has), or on Stop — then it writes what it has, marked incomplete.
+// Restarted (a record of this run already in --out): it continues that record, never truncates
+// it — the previous life's rows are recorded again from the file (MonitorCore), then it joins the
+// running loop at the first step all its topics gave it (volatile topics: from the current step);
+// the steps in between are the record's gap, reported exactly (network.json monitor.gaps,
+// summary.json / launcher.json "record": [from, to) plant steps; rows + gap rows = steps done).
+// A resumed life creates its adaptation_status writer only once joined (the lockstep plant waits
+// only for a matched one).
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -64,6 +71,7 @@ class MonitorService final : public Lifecycle {
   static constexpr double kFlushPeriodS = 0.5;
   void drain();  ///< every queued sample into the core
   void watch();  ///< drain, rows, status, heartbeat gaps
+  void write_status();  ///< a due status (a resumed life: once joined, its writer created then)
   double wall() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
 
   ServiceNode& node_;

@@ -165,6 +165,55 @@ fs::path temp_dir(const std::string& name) {
   return d;
 }
 
+/// The distributed loop's telemetry of scenario `s`, message by message (as the services produce them).
+struct LoopTopics {
+  std::vector<dds::PlantTruthMsg> truths;
+  std::vector<dds::ParamEstimateMsg> ests;
+  std::vector<dds::TorqueCommandMsg> applieds;
+};
+LoopTopics loop_topics(const scenario::Scenario& s, control::LawKind law) {
+  const auto arm = test::arm_of(s);
+  loop::ControllerConfig cc;
+  cc.law = law;
+  cc.gains = s.gains;
+  cc.theta0 = s.theta_hat0;
+  cc.period = s.control_period;
+  loop::ControllerCore ctl(arm, cc);
+  ctl.set_table(test::table_of(s, loop::table_id_for(s)));
+  experiment::PlantPolicy pol;
+  pol.torque_limit.resize(0);  // the experiment default: no clamp (the in-process loop has none)
+  loop::PlantCore plant(arm, s.plant_config(), pol, s.control_period);
+  LoopTopics out;
+  dds::TorqueCommandMsg c;
+  dds::ParamEstimateMsg e;
+  for (int k = 0; k < s.steps(); ++k) {
+    const Measurement& m = plant.measure();
+    dds::PlantTruthMsg t;
+    t.seq = static_cast<std::uint64_t>(k);
+    t.t = m.t;
+    t.theta = plant.plant().theta_true();
+    t.q = plant.plant().q();
+    t.qd = plant.plant().qd();
+    out.truths.push_back(t);
+    dds::JointStateMsg st;
+    st.seq = t.seq;
+    st.plant_time = m.t;
+    st.q = m.xp;
+    st.qd = m.xv;
+    ctl.answer(st, c, e);
+    out.ests.push_back(e);
+    plant.offer_lockstep(c, {}, {});
+    const auto& a = plant.apply_and_advance();
+    dds::TorqueCommandMsg ap;
+    ap.seq = t.seq;
+    ap.state_seq = a.state_seq;
+    ap.tau = a.tau;
+    ap.law = std::string(loop::to_string(a.kind));
+    out.applieds.push_back(ap);
+  }
+  return out;
+}
+
 // The monitor fed the distributed loop's topics — in a scrambled order — writes the run folder
 // of the in-process loop: the same timeseries.csv and analysis.csv, byte for byte.
 TEST(MonitorCore, RebuildsTheInProcessRunFolderFromTheTopics) {
@@ -177,49 +226,7 @@ TEST(MonitorCore, RebuildsTheInProcessRunFolderFromTheTopics) {
   const auto ref = sim::run(s, law, ro);
   ASSERT_TRUE(ref.complete);
 
-  // The distributed loop, message by message (as the services produce them).
-  const auto arm = test::arm_of(s);
-  loop::ControllerConfig cc;
-  cc.law = law;
-  cc.gains = s.gains;
-  cc.theta0 = s.theta_hat0;
-  cc.period = s.control_period;
-  loop::ControllerCore ctl(arm, cc);
-  ctl.set_table(test::table_of(s, loop::table_id_for(s)));
-  experiment::PlantPolicy pol;
-  pol.torque_limit.resize(0);  // the experiment default: no clamp (the in-process loop has none)
-  loop::PlantCore plant(arm, s.plant_config(), pol, s.control_period);
-  std::vector<dds::PlantTruthMsg> truths;
-  std::vector<dds::ParamEstimateMsg> ests;
-  std::vector<dds::TorqueCommandMsg> applieds;
-  dds::TorqueCommandMsg c;
-  dds::ParamEstimateMsg e;
-  for (int k = 0; k < s.steps(); ++k) {
-    const Measurement& m = plant.measure();
-    dds::PlantTruthMsg t;
-    t.seq = static_cast<std::uint64_t>(k);
-    t.t = m.t;
-    t.theta = plant.plant().theta_true();
-    t.q = plant.plant().q();
-    t.qd = plant.plant().qd();
-    truths.push_back(t);
-    dds::JointStateMsg st;
-    st.seq = t.seq;
-    st.plant_time = m.t;
-    st.q = m.xp;
-    st.qd = m.xv;
-    ctl.answer(st, c, e);
-    ests.push_back(e);
-    plant.offer_lockstep(c, {}, {});
-    const auto& a = plant.apply_and_advance();
-    dds::TorqueCommandMsg ap;
-    ap.seq = t.seq;
-    ap.state_seq = a.state_seq;
-    ap.tau = a.tau;
-    ap.law = std::string(loop::to_string(a.kind));
-    applieds.push_back(ap);
-  }
-
+  const auto [truths, ests, applieds] = loop_topics(s, law);
   loop::MonitorConfig mc;
   mc.scenario = s;
   mc.law = law;
@@ -356,6 +363,155 @@ TEST(MonitorCore, AlarmsOnOutagesRestartsLossAndSafeHold) {
   mon.process();
   EXPECT_TRUE(mon.alarms() & loop::kAlarmSafeHold);
   EXPECT_EQ(mon.network_json()["safe_hold"]["periods"], 1);
+}
+
+/// The lines of a CSV text (without their newlines).
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+// A monitor killed mid-run (what SIGKILL leaves: the rows flushed so far, a half-written row, the
+// checkpoint) and started again continues that record — never truncates it — joins the running
+// loop at the first step all three topics gave it, and reports the steps in between exactly: the
+// final timeseries.csv is the in-process run's, minus precisely the reported gap.
+TEST(MonitorCore, ARestartedMonitorContinuesTheRecordAndReportsItsGapExactly) {
+  auto s = test::short_case1(0.6);  // 600 steps
+  const auto law = control::LawKind::DCAL;
+  const fs::path ref_dir = temp_dir("resume-ref"), mon_dir = temp_dir("resume-mon"), kept = temp_dir("resume-kept");
+  sim::RunOptions ro;
+  ro.out_dir = ref_dir;
+  ASSERT_TRUE(sim::run(s, law, ro).complete);
+  const auto [truths, ests, applieds] = loop_topics(s, law);
+  const std::uint64_t n = truths.size();
+  loop::MonitorConfig mc;
+  mc.scenario = s;
+  mc.law = law;
+  mc.out_dir = mon_dir;
+  constexpr std::uint64_t kKilledAfter = 300, kTruthFrom = 350, kEstimateFrom = 352;
+  {
+    loop::MonitorCore life1(mc);
+    for (std::uint64_t k = 0; k < kKilledAfter; ++k) {
+      life1.on_truth(truths[k]);
+      life1.on_estimate(ests[k]);
+      life1.on_applied(applieds[k]);
+    }
+    life1.process();
+    life1.flush();
+    ASSERT_EQ(life1.rows(), kKilledAfter);
+    // The kill: what is on disk now is all that is left of life 1 (the destructor's clean
+    // end below is not what a SIGKILL does, so its files are replaced by these).
+    fs::copy_file(mon_dir / "timeseries.csv.partial", kept / "ts");
+    fs::copy_file(mon_dir / "monitor.resume.json", kept / "ckpt");
+  }
+  for (const char* f : {"timeseries.csv", "analysis.csv", "summary.json", "network.json"}) fs::remove(mon_dir / f);
+  fs::copy_file(kept / "ts", mon_dir / "timeseries.csv.partial");
+  fs::copy_file(kept / "ckpt", mon_dir / "monitor.resume.json", fs::copy_options::overwrite_existing);
+  std::ofstream(mon_dir / "timeseries.csv.partial", std::ios::app) << "0.299,0.12";  // a half-written row
+
+  mc.resume = true;
+  loop::MonitorCore life2(mc);
+  EXPECT_TRUE(life2.joining());
+  EXPECT_EQ(life2.rows(), kKilledAfter) << "the previous life's rows are recorded again";
+  EXPECT_EQ(life2.next_seq(), kKilledAfter);
+  EXPECT_FALSE(fs::exists(mon_dir / "timeseries.csv.prev")) << "removed once replayed and flushed";
+  // The running loop, as a late joiner sees it: volatile topics from their match on — the
+  // estimate reader matched last.
+  for (std::uint64_t k = kTruthFrom; k < n; ++k) {
+    life2.on_truth(truths[k]);
+    if (k >= kEstimateFrom) life2.on_estimate(ests[k]);
+    life2.on_applied(applieds[k]);
+    life2.process();
+  }
+  life2.process(true, n);
+  life2.close_gap(n);
+  EXPECT_FALSE(life2.joining());
+  ASSERT_EQ(life2.gaps().size(), 1u);
+  EXPECT_EQ(life2.gaps()[0], (loop::StepRange{kKilledAfter, kEstimateFrom}));
+  EXPECT_EQ(life2.rows() + life2.gap_rows(), n) << "rows + reported gap = the plant's steps";
+  life2.finish(true, "");
+
+  // Byte for byte the in-process file without the gap's rows (header = line 0, step k = line k + 1).
+  const auto ref = lines_of(slurp(ref_dir / "timeseries.csv"));
+  ASSERT_EQ(ref.size(), n + 1);
+  std::string want;
+  for (std::uint64_t i = 0; i < ref.size(); ++i)
+    if (i == 0 || i - 1 < kKilledAfter || i - 1 >= kEstimateFrom) want += ref[i] + "\n";
+  EXPECT_EQ(first_difference(slurp(mon_dir / "timeseries.csv"), want), "");
+  const auto net = nlohmann::json::parse(slurp(mon_dir / "network.json"));
+  EXPECT_EQ(net["monitor"]["lives"], 2);
+  EXPECT_EQ(net["monitor"]["gaps"], nlohmann::json::parse(R"([{"from": 300, "to": 352}])"));
+  EXPECT_EQ(net["monitor"]["gap_rows"], kEstimateFrom - kKilledAfter);
+  EXPECT_EQ(net["monitor"]["resume"]["replayed_rows"], kKilledAfter);
+  EXPECT_NE(net["monitor"]["resume"]["replay_stopped"].get<std::string>().find("partly written"), std::string::npos);
+  // Samples of the gap's steps (truth and applied of 350, 351) were seen and not recorded: counted.
+  EXPECT_EQ(net["monitor"]["before_join_samples"], 4);
+  const auto sum = nlohmann::json::parse(slurp(mon_dir / "summary.json"));
+  EXPECT_EQ(sum["record"]["gap_rows"], net["monitor"]["gap_rows"]);
+  EXPECT_EQ(sum["record"]["rows"].get<std::uint64_t>() + sum["record"]["gap_rows"].get<std::uint64_t>(), n);
+  EXPECT_TRUE(sum["complete"].get<bool>());
+  EXPECT_FALSE(fs::exists(mon_dir / "monitor.resume.json")) << "a finished record has nothing to resume";
+  for (const auto& d : {ref_dir, mon_dir, kept}) fs::remove_all(d);
+}
+
+// A life that died while replaying its predecessor's record (timeseries.csv.prev still there,
+// its own partial a copy of the start) loses nothing: the next life replays .prev.
+TEST(MonitorCore, ALifeKilledWhileReplayingLosesNothing) {
+  auto s = test::short_case1(0.2);
+  const auto law = control::LawKind::DCAL;
+  const fs::path mon_dir = temp_dir("resume-twice");
+  const auto [truths, ests, applieds] = loop_topics(s, law);
+  loop::MonitorConfig mc;
+  mc.scenario = s;
+  mc.law = law;
+  mc.out_dir = mon_dir;
+  {
+    loop::MonitorCore life1(mc);
+    for (std::uint64_t k = 0; k < 100; ++k) {
+      life1.on_truth(truths[k]);
+      life1.on_estimate(ests[k]);
+      life1.on_applied(applieds[k]);
+    }
+    life1.process();
+  }  // a clean end without finish(): timeseries.csv, summary "complete": false
+  const std::string life1_rows = slurp(mon_dir / "timeseries.csv");
+  ASSERT_EQ(std::count(life1_rows.begin(), life1_rows.end(), '\n'), 101);  // header + 100 rows
+  fs::rename(mon_dir / "timeseries.csv", mon_dir / "timeseries.csv.prev");
+  { std::ofstream(mon_dir / "timeseries.csv.partial") << sim::kTimeseriesHeader << "\n"; }  // life 2's start
+  mc.resume = true;
+  loop::MonitorCore life3(mc);
+  EXPECT_EQ(life3.rows(), 100u);
+  life3.flush();
+  EXPECT_EQ(slurp(mon_dir / "timeseries.csv.partial"), life1_rows);
+  fs::remove_all(mon_dir);
+}
+
+// A joining life with no estimate at all (a controller that answers nothing) joins on truth and
+// applied after kJoinPatience steps; everything before its first row is one reported gap.
+TEST(StepAligner, AJoiningLifeWithoutEstimatesJoinsAfterItsPatience) {
+  loop::StepAligner a(2, 3, ParamVec::Constant(3, -1.0), 4096);
+  loop::AlignedRow last;
+  a.resume_at(10, last);
+  const std::uint64_t from = 500, patience = loop::StepAligner::kJoinPatience;
+  loop::AlignedRow row;
+  for (std::uint64_t k = from; k < from + patience; ++k) {
+    a.add_truth(truth(k));
+    a.add_applied(applied(k));
+    EXPECT_FALSE(a.next(row));
+    EXPECT_TRUE(a.joining()) << k;
+  }
+  a.add_truth(truth(from + patience));
+  a.add_applied(applied(from + patience));
+  EXPECT_FALSE(a.next(row)) << "joined, but row 500's estimate may still come";
+  EXPECT_FALSE(a.joining());
+  a.add_estimate(estimate(from + patience + 1));  // a later estimate settles the earlier rows
+  ASSERT_TRUE(a.next(row));
+  EXPECT_EQ(row.seq, from);
+  EXPECT_TRUE(row.estimate_carried);
+  ASSERT_EQ(a.gaps().size(), 1u);
+  EXPECT_EQ(a.gaps()[0], (loop::StepRange{10, from}));
 }
 
 }  // namespace
