@@ -144,6 +144,16 @@ void TableWindow::row(std::uint64_t k, TableRow& out) const {
     for (int j = 0; j < r_; ++j) out.Wd(i, j) = d[3 * n_ + i * r_ + j];
 }
 
-void TableWindow::release_before(std::uint64_t k) { begin_ = std::max(begin_, std::min(k, end_)); }
+bool TableWindow::row_or_nearest(std::uint64_t k, TableRow& out) const {
+  if (empty()) throw std::out_of_range("table row " + std::to_string(k) + ": the window holds no row");
+  const bool held = has(k);
+  row(held ? k : (k < begin_ ? begin_ : end_ - 1), out);
+  return held;
+}
+
+void TableWindow::release_before(std::uint64_t k) {
+  if (empty()) return;
+  begin_ = std::max(begin_, std::min(k, end_ - 1));
+}
 
 }  // namespace dcalnet::loop

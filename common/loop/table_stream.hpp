@@ -98,7 +98,12 @@ class TableWindow {
   bool empty() const { return begin_ == end_; }
   /// Row k into `out` (sized n, r; t = k·period). k must be held (has(k)).
   void row(std::uint64_t k, TableRow& out) const;
-  /// Rows before k are no longer needed (the run moved on).
+  /// Row k if held (true), else the nearest held row (false: the caller counts it) — the first
+  /// for k < begin(), the newest for k >= end(). std::out_of_range only if no row was ever held.
+  bool row_or_nearest(std::uint64_t k, TableRow& out) const;
+  /// Rows before k are no longer needed (the run moved on). The newest row is kept even for
+  /// k >= end(): a state that runs ahead of the chunks (a late joiner answering before the rest
+  /// of the history arrived) gets the nearest row, never an empty window.
   void release_before(std::uint64_t k);
 
   bool shaped() const { return total_rows_ > 0; }  ///< a first chunk was accepted

@@ -122,11 +122,8 @@ void ControllerService::on_chunk(const dds::TableChunkMsg& c) {
 }
 
 void ControllerService::fill_row(std::uint64_t k, TableRow& row) {
-  if (!window_.has(k)) {  // realtime only (lockstep waits): the nearest row, counted
-    ++rows_missing_;
-    k = k < window_.begin() ? window_.begin() : window_.end() - 1;
-  }
-  window_.row(k, row);
+  // Realtime only (lockstep waits): a row not held yet is answered with the nearest, counted.
+  if (!window_.row_or_nearest(k, row)) ++rows_missing_;
 }
 
 std::string ControllerService::waiting_for() {

@@ -15,6 +15,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <vector>
 #include <ostream>
 #include <string>
 
@@ -256,18 +258,54 @@ TEST_F(HostsTest, AKilledPlannerLeavesTheControllerRunningOnTheTableItHolds) {
 // the rows before it came are gone), records 0 of 8000 rows and overwrites the first life's
 // timeseries.csv(.partial) with its empty record: the run ends "failed" with the record lost.
 // The monitor must keep its first life's rows and report the gap; then enable this test.
-TEST_F(HostsTest, DISABLED_ARestartedMonitorLeavesACompleteRecordOrReportsItsGapExactly) {
-  const HostedRun r = fault_run("monitor", "  - {at: 3.0, kind: restart, target: monitor}\n", "");
+TEST_F(HostsTest, ARestartedMonitorLeavesACompleteRecordOrReportsItsGapExactly) {
+  const fs::path dir = fresh_dir("hosts-fault-monitor");
+  const KeepOnFailure keep(dir);
+  const fs::path scen = write_scenario(dir, "case2", 8.0);
+  const fs::path exp = write_experiment(dir, {"fault-monitor", scen, "dcal", "realtime", "cyclone", 50,
+                                              "faults:\n  - {at: 3.0, kind: restart, target: monitor}\n"});
+  const HostedRun r = run_hosted(exp, dir / "run");
   ASSERT_FALSE(r.network.is_null()) << r.log;
   EXPECT_EQ(restarts_of(r.launcher, "monitor"), 1);
   const json& m = r.network.at("monitor");
+  EXPECT_EQ(m.at("lives"), 2);
   const auto rows = m.at("rows").get<std::uint64_t>();
-  const auto missing = m.at("truth_missing").get<std::uint64_t>();
-  // Either every one of the 8000 rows is there, or the rows that are not are counted: rows +
-  // reported gap = the plant's steps.
-  EXPECT_EQ(rows + missing, kSteps) << m.dump();
-  std::printf("[ fault monitor ] rows %llu, reported missing %llu\n", static_cast<unsigned long long>(rows),
-              static_cast<unsigned long long>(missing));
+  const auto gap_rows = m.at("gap_rows").get<std::uint64_t>();
+  // Every one of the 8000 steps is a row of the record or in a reported gap, none in both.
+  EXPECT_EQ(rows + gap_rows, kSteps) << m.dump();
+  // One outage, one gap [from, to): from the first life's last flushed row to the second life's
+  // first complete step. The restart came at plant time >= 3 s (the schedule; the launcher's
+  // plant time lags the plant's), and a killed monitor loses at most its last second of rows
+  // (it flushes every 0.5 s) — so the gap begins in [2000, …); the second life joins before the
+  // end of the run (it has 5 s for its start, discovery and join).
+  ASSERT_EQ(m.at("gaps").size(), 1u) << m.dump();
+  const auto from = m.at("gaps")[0].at("from").get<std::uint64_t>(), to = m.at("gaps")[0].at("to").get<std::uint64_t>();
+  EXPECT_EQ(to - from, gap_rows);
+  EXPECT_GE(from, 2000u) << m.dump();
+  EXPECT_LT(to, kSteps) << "the second life recorded nothing";
+  const auto begun = r.launcher.at("faults").at(0).at("begin_plant_t").get<double>();
+  EXPECT_LE(static_cast<double>(from), begun * 1000.0 + 1000.0) << "rows after the kill cannot be the first life's";
+  // launcher.json and summary.json report the same record.
+  EXPECT_EQ(r.launcher.at("record").at("gaps"), m.at("gaps"));
+  EXPECT_EQ(r.launcher.at("record").at("rows"), rows);
+  EXPECT_EQ(r.summary.at("record").at("gaps"), m.at("gaps"));
+  // The file itself: the first life's rows were not truncated — steps 0 … from−1, then to … 7999.
+  const std::string csv = read_file(dir / "run/timeseries.csv");
+  std::vector<double> t;
+  for (std::size_t p = csv.find('\n'); p != std::string::npos && p + 1 < csv.size(); p = csv.find('\n', p + 1))
+    t.push_back(std::strtod(csv.c_str() + p + 1, nullptr));
+  ASSERT_EQ(t.size(), rows);
+  ASSERT_GT(from, 0u);
+  EXPECT_NEAR(t[0], 0.0, 1e-9);
+  EXPECT_NEAR(t[from - 1], 1e-3 * static_cast<double>(from - 1), 1e-9) << "the last row before the gap";
+  EXPECT_NEAR(t[from], 1e-3 * static_cast<double>(to), 1e-9) << "the first row after the gap";
+  EXPECT_NEAR(t.back(), 1e-3 * static_cast<double>(kSteps - 1), 1e-9);
+  EXPECT_FALSE(fs::exists(dir / "run/timeseries.csv.prev"));
+  EXPECT_FALSE(fs::exists(dir / "run/timeseries.csv.partial"));
+  std::printf("[ fault monitor ] rows %llu + gap %llu = %llu steps; gap [%llu, %llu), restart at plant t %.3f s\n",
+              static_cast<unsigned long long>(rows), static_cast<unsigned long long>(gap_rows),
+              static_cast<unsigned long long>(rows + gap_rows), static_cast<unsigned long long>(from),
+              static_cast<unsigned long long>(to), begun);
 }
 
 TEST_F(HostsTest, APartitionOfThePlantsHostPutsItInSafeHoldAndTheLoopResumes) {

@@ -89,9 +89,47 @@ TEST(TableWindow, ReleasedRowsMakeRoomWithoutEviction) {
   }
   EXPECT_EQ(w.evicted(), 0u);
   EXPECT_EQ(w.end(), 1000u);
-  w.release_before(5000);  // past the end: nothing is held any more
-  EXPECT_TRUE(w.empty());
-  EXPECT_EQ(w.begin(), w.end());
+  w.release_before(5000);  // past the end: only the newest row is kept (the nearest for later states)
+  EXPECT_EQ(w.begin(), 999u);
+  EXPECT_EQ(w.end(), 1000u);
+}
+
+// The late joiner's race ("table row 1999 is not in the window", a restarted controller with
+// 1000-row chunks): Ready with the history's first chunks, states of the current step arrive
+// before the rest of the history. Each state looks its row up, then releases the rows before it:
+// a release past the window's end used to empty it, and the next state's "nearest row" (end − 1)
+// was outside. Now every such state gets the newest row (counted by the caller), and the window
+// goes on as the chunks come.
+TEST(TableWindow, StatesAheadOfTheChunksGetTheNearestRowAndNeverAnEmptyWindow) {
+  const auto s = test::short_case1(8.0);
+  const auto table = test::table_of(s);
+  const loop::TableSource src(s, 1000);
+  TableWindow w(src.table_id(), 32000);
+  dds::TableChunkMsg c;
+  for (std::uint64_t i = 0; i < 2; ++i) {  // ready_rows: two chunks
+    src.chunk(i, c);
+    ASSERT_EQ(w.add(c), TableWindow::Result::Added);
+  }
+  TableRow row;
+  std::uint64_t nearest = 0;
+  for (std::uint64_t k = 3500; k < 3510; ++k) {  // the plant is at step 3500
+    if (!w.row_or_nearest(k, row)) ++nearest;
+    expect_same_row(row, table.rows[1999], 1999);
+    w.release_before(k);
+  }
+  EXPECT_EQ(nearest, 10u);
+  EXPECT_TRUE(w.has(1999));
+  for (std::uint64_t i = 2; i < 5; ++i) {  // the rest of the history arrives
+    src.chunk(i, c);
+    ASSERT_EQ(w.add(c), TableWindow::Result::Added) << w.last_error();
+  }
+  EXPECT_EQ(w.gaps(), 0u);
+  ASSERT_TRUE(w.row_or_nearest(3510, row));
+  expect_same_row(row, table.rows[3510], 3510);
+  w.release_before(3510);
+  EXPECT_EQ(w.begin(), 3510u);
+  EXPECT_TRUE(w.row_or_nearest(200, row) == false);  // before the window: its first row
+  expect_same_row(row, table.rows[3510], 3510);
 }
 
 TEST(TableWindow, RepeatsAreIgnoredAndAGapRestartsTheWindow) {
