@@ -115,6 +115,7 @@ void RunView::new_run_if_restarted(double t) {
     alarm_log_ = json::array();
     last_ = json::object();
     ids_ = {};
+    saturated_steps_ = applied_steps_ = 0;
     last_q_.clear(), last_e_.clear(), last_ev_.clear(), last_theta_hat_.clear(), last_theta_.clear();
     latest_t_ = t;
     ++runs_;
@@ -184,6 +185,28 @@ void RunView::on_sample(const std::string& topic, const json& m, double wall_s) 
         const json d = json::parse(detail, nullptr, false);
         if (d.is_object()) e["counters"] = d;
       }
+    } else if (topic == "dcalnet/service_stats") {
+      // the typed counters (ServiceStats): the publishing service's section, flattened one level
+      // ("rejected.total"), plus its memory; shown beside the heartbeat's state
+      const std::string svc = str(m, "service");
+      json c = json::object();
+      for (const char* section : {"controller", "plant", "planner"}) {
+        const auto it = m.find(section);
+        if (it == m.end() || !it->is_object()) continue;
+        for (const auto& [k, v] : it->items()) {
+          if (v.is_object()) {
+            for (const auto& [k2, v2] : v.items()) c[k + "." + k2] = v2;
+          } else {
+            c[k] = v;
+          }
+        }
+      }
+      for (const char* k : {"rss_kb", "rss_peak_kb"})
+        if (m.contains(k)) c[k] = m[k];
+      json& e = services_[svc];
+      e["counters"] = std::move(c);
+      e["stats_seq"] = m.value("seq", 0);
+      touch();
     } else if (topic == "dcalnet/link_stats") {
       links_[str(m, "link")] = m;
       touch();
@@ -223,6 +246,18 @@ void RunView::on_table(const json& m) {
   std::copy(xd.begin(), xd.end(), xd_.begin() + static_cast<std::ptrdiff_t>(first * n));
   std::copy(vd.begin(), vd.end(), vd_.begin() + static_cast<std::ptrdiff_t>(first * n));
   for (std::size_t r = 0; r < rows; ++r) have_row_[first + r] = true;
+}
+
+void RunView::set_vendor(const std::string& service, const std::string& vendor) {
+  json& e = services_[service];
+  if (e.value("vendor", "") != vendor) touch();
+  e["vendor"] = vendor;
+}
+
+void RunView::set_torque_limit(std::vector<double> limit, double control_period) {
+  torque_limit_ = std::move(limit);
+  control_period_ = control_period;
+  touch();
 }
 
 std::size_t RunView::cached(Ids& ids, std::size_t i, const char* name, const char* group, const char* label,
@@ -293,6 +328,14 @@ void RunView::on_command(std::uint64_t seq, std::uint64_t state_seq, std::int64_
   const std::uint64_t key = applied ? seq : state_seq;
   const StateStamp& st = states_[key % states_.size()];
   if (st.seq != key) return;  // its state was not seen (yet): no time to put it at
+  if (applied && !torque_limit_.empty()) {
+    // saturated: some |τ_i| at its limit (the plant clamps to exactly ±limit: scenario arm.torque_limit)
+    bool sat = false;
+    for (std::size_t i = 0; i < tau.size() && i < torque_limit_.size(); ++i)
+      sat = sat || std::abs(tau[i]) >= torque_limit_[i] * (1.0 - 1e-12);
+    ++applied_steps_;
+    if (sat) ++saturated_steps_;
+  }
   for (std::size_t i = 0; i < tau.size(); ++i) {
     if (applied) store_.add(cached(ids_.tau, i, "tau", "tau", "τ", " applied", "N·m"), st.t, tau[i]);
     else store_.add(cached(ids_.tau_cmd, i, "tau_cmd", "tau", "τ", " commanded", "N·m"), st.t, tau[i]);
@@ -329,6 +372,11 @@ json RunView::state() const {
     lat["p90_us"] = pct(0.90);
     lat["p99_us"] = pct(0.99);
   }
+  json sat = nullptr;
+  if (!torque_limit_.empty())
+    sat = {{"limit", torque_limit_}, {"steps", saturated_steps_}, {"applied_steps", applied_steps_},
+           {"time_s", static_cast<double>(saturated_steps_) * control_period_},
+           {"fraction", applied_steps_ ? static_cast<double>(saturated_steps_) / static_cast<double>(applied_steps_) : 0.0}};
   json mal = json::object();
   for (const auto& [k, v] : malformed_) mal[k] = v;
   json counts = json::object();
@@ -355,6 +403,7 @@ json RunView::state() const {
           {"links", links_},
           {"alarms", {{"mask", alarms_}, {"text", alarm_text_}, {"log", alarm_log_}}},
           {"latency", lat},
+          {"saturation", sat},
           {"last", last},
           {"t", latest_t_},
           {"samples", counts},

@@ -11,7 +11,9 @@
 //   adaptation_status→ V, |Θ̃|, PE index, drift; alarms (bitmask + text), each newly raised one logged
 //   torque_command   → τ_cmd,i at the answered state's time; latency = command stamp − state stamp
 //   applied_torque   → τ_i (what the plant applied)
-//   heartbeat        → each service's state, pid, time, counters (detail JSON)
+//   heartbeat        → each service's state, pid, time, counters (detail JSON, until ServiceStats)
+//   service_stats    → each service's typed counters (its section, flattened) and memory
+//   (set_torque_limit) → saturated steps / time from applied_torque at the scenario's limit
 //   link_stats       → per link delivered/lost/…, latency percentiles
 //   experiment_control → the experiment (id, scenario, law, seed, command)
 // Malformed samples (a field missing or of the wrong type) are counted per topic, never fatal.
@@ -54,6 +56,11 @@ class RunView {
   void on_command(std::uint64_t seq, std::uint64_t state_seq, std::int64_t send_stamp_ns, std::span<const double> tau,
                   bool applied);
   void on_estimate(double t, std::span<const double> theta_hat, const std::string& law);
+  /// The scenario's arm.torque_limit (empty: none) and control period: applied torques at the
+  /// limit count as saturated steps (state()["saturation"]: steps, time_s, fraction).
+  void set_torque_limit(std::vector<double> limit, double control_period);
+  /// The DDS vendor a service's heartbeat came from ("cyclone", "fastdds", or its vendor id).
+  void set_vendor(const std::string& service, const std::string& vendor);
   void on_truth(double t, std::span<const double> theta, double payload_mass, std::span<const double> q,
                 std::span<const double> qd);
   /// The dashboard's state panel (services, alarms, experiment, latency, links, last values).
@@ -117,6 +124,9 @@ class RunView {
   double last_t_ = 0.0, last_theta_hat_t_ = 0.0;
   std::int64_t last_stamp_ns_ = 0;
   std::string last_law_;
+  std::vector<double> torque_limit_;
+  double control_period_ = 0.0;
+  std::uint64_t saturated_steps_ = 0, applied_steps_ = 0;
   double latest_t_ = 0.0;
   std::uint64_t runs_ = 0, state_version_ = 0;
 };

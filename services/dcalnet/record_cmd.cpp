@@ -104,7 +104,11 @@ int run(const Options& o) {
     r.topic = index.at(std::string(t.name));
     r.receive_ns = now_ns();
     r.source_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(0, info.source_timestamp_ns));
-    r.stream = dds::to_string(info.writer) + "/" + t.type().key(s.data);
+    // the writer's id as text, once per writer (snprintf per byte was a visible cost per sample)
+    thread_local std::map<dds::Guid, std::string> writer_ids;
+    auto w = writer_ids.find(info.writer);
+    if (w == writer_ids.end()) w = writer_ids.emplace(info.writer, dds::to_string(info.writer) + "/").first;
+    r.stream = w->second + t.type().key(s.data);
     // the 1 kHz types: JSON text straight from the struct (web/fast_json.hpp), the rest as JSON values
     const std::string_view name = t.name;
     namespace tp = dds::topics;

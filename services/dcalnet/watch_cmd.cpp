@@ -15,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <csignal>
 #include <fstream>
@@ -27,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/exit_codes.hpp"
+#include "experiment/experiment.hpp"
 #include "subcommand.hpp"
 #include "live/run_view.hpp"
 #include "web/dds_tap.hpp"
@@ -70,7 +72,7 @@ std::span<const double> span(const V& v) {
 template <class M, bool Applied = false>
 struct Typed final : web::LiveSample {
   explicit Typed(const M& msg) : m(msg) {}
-  void feed(live::RunView& v) const override {
+  void feed(live::RunView& v, double) const override {
     if constexpr (std::is_same_v<M, dds::JointStateMsg>) v.on_joint_state(m.seq, m.plant_time, m.send_stamp_ns, span(m.q), span(m.qd));
     else if constexpr (std::is_same_v<M, dds::TorqueCommandMsg>) v.on_command(m.seq, m.state_seq, m.send_stamp_ns, span(m.tau), Applied);
     else if constexpr (std::is_same_v<M, dds::ParamEstimateMsg>) v.on_estimate(m.t, span(m.theta_hat), m.law);
@@ -84,6 +86,27 @@ template <class M, bool Applied = false>
 std::shared_ptr<const web::LiveSample> typed(const dds::SampleRef& s) {
   return std::make_shared<const Typed<M, Applied>>(*static_cast<const M*>(s.data));
 }
+
+/// The vendor of a writer: the first two bytes of an RTPS GUID prefix are its vendor id.
+std::string vendor_of(const dds::Guid& g) {
+  if (g[0] == 0x01 && g[1] == 0x10) return "cyclone";
+  if (g[0] == 0x01 && g[1] == 0x0f) return "fastdds";
+  char b[16];
+  std::snprintf(b, sizeof b, "vendor %02x%02x", g[0], g[1]);
+  return b;
+}
+
+/// A heartbeat: the view reads it as JSON and learns the vendor of the service that wrote it.
+struct Heartbeat final : web::LiveSample {
+  Heartbeat(nlohmann::json j, std::string v) : msg(std::move(j)), vendor(std::move(v)) {}
+  void feed(live::RunView& view, double wall_s) const override {
+    view.on_sample("dcalnet/heartbeat", msg, wall_s);
+    if (msg.contains("service") && msg["service"].is_string()) view.set_vendor(msg["service"].get<std::string>(), vendor);
+  }
+  void write_json(std::string& out) const override { out = msg.dump(); }
+  nlohmann::json msg;
+  std::string vendor;
+};
 
 bool all_stopped(const nlohmann::json& state) {
   const auto& s = state.value("services", nlohmann::json::object());
@@ -107,14 +130,27 @@ int run(const Options& o) {
     channel[std::string(t.name)] = srv.add_channel({std::string(t.name), std::string(t.type().name), std::string(t.type().schema),
                                                     std::string(dds::to_string(t.domain)), latched_for(declared)});
   }
-  srv.set_info({{"source", "dcalnet watch"},
-                {"backend", dds::to_string(tap_opt.backend)},
-                {"control_domain", tap_opt.control_domain},
-                {"telemetry_domain", tap_opt.telemetry_domain}});
+  nlohmann::json info = {{"source", "dcalnet watch"},
+                         {"backend", dds::to_string(tap_opt.backend)},
+                         {"control_domain", tap_opt.control_domain},
+                         {"telemetry_domain", tap_opt.telemetry_domain}};
   // the channel of each topic of the tap, looked up by the TopicInfo's address (no string per sample)
   std::map<const dds::TopicInfo*, std::uint32_t> by_topic;
   for (const dds::TopicInfo& t : dds::all_topics()) by_topic[&t] = channel.at(std::string(t.name));
-  web::DdsTap tap(tap_opt, [&](const dds::TopicInfo& t, const dds::SampleRef& s, const dds::SampleInfo&) {
+  // from the experiment file: each service's host and vendor as placed, and the torque limit
+  // (saturated time on the page)
+  if (!o.tap.experiment.empty()) {
+    const experiment::Experiment e = experiment::load_experiment(o.tap.experiment);
+    nlohmann::json procs = nlohmann::json::object();
+    for (const auto& p : e.processes)
+      if (p.enabled) procs[p.name] = {{"host", p.host}, {"backend", p.backend.empty() ? e.backend : p.backend}};
+    info["processes"] = procs;
+    info["experiment"] = e.name;
+    std::vector<double> limit(e.scenario.torque_limit.data(), e.scenario.torque_limit.data() + e.scenario.torque_limit.size());
+    srv.with_view([limit, dt = e.scenario.control_period](live::RunView& v) { v.set_torque_limit(limit, dt); });
+  }
+  srv.set_info(info);
+  web::DdsTap tap(tap_opt, [&](const dds::TopicInfo& t, const dds::SampleRef& s, const dds::SampleInfo& si) {
     const std::uint32_t ch = by_topic.at(&t);
     const std::string_view name = t.name;
     namespace tp = dds::topics;
@@ -124,6 +160,7 @@ int run(const Options& o) {
     else if (name == tp::applied_torque.name) srv.publish(ch, now_ns(), typed<dds::TorqueCommandMsg, true>(s));
     else if (name == tp::param_estimate.name) srv.publish(ch, now_ns(), typed<dds::ParamEstimateMsg>(s));
     else if (name == tp::plant_truth.name) srv.publish(ch, now_ns(), typed<dds::PlantTruthMsg>(s));
+    else if (name == tp::heartbeat.name) srv.publish(ch, now_ns(), std::make_shared<const Heartbeat>(s.to_json(), vendor_of(si.writer)));
     else srv.publish(ch, now_ns(), s.to_json().dump());
   });
   std::printf("dashboard: %s\nfoxglove: %s\n", srv.dashboard_url().c_str(), srv.foxglove_url().c_str());

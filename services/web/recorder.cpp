@@ -10,6 +10,7 @@ namespace dcalnet::web {
 using nlohmann::json;
 
 namespace {
+constexpr std::size_t kWakeAt = 4096;      // queued samples that wake the writer before its 20 ms
 constexpr std::size_t kStateStamps = 8192;  // joint_state stamps kept to pair commands (8 s at 1 kHz)
 
 const char* kLatencySchema = R"({"$schema":"https://json-schema.org/draft/2020-12/schema","title":"LoopLatency",)"
@@ -57,7 +58,9 @@ bool McapRecorder::add(RecordSample s) {
     return false;
   }
   q_.push_back(std::move(s));
-  cv_.notify_one();
+  // The writer wakes every 20 ms by itself: waking it per sample cost a context switch per
+  // sample (the recorder's largest CPU item, perf); only a filling queue wakes it early.
+  if (q_.size() == kWakeAt) cv_.notify_one();
   return true;
 }
 
@@ -112,7 +115,7 @@ void McapRecorder::run() {
     bool done = false;
     {
       std::unique_lock lk(m_);
-      cv_.wait_for(lk, std::chrono::milliseconds(50), [&] { return !q_.empty() || closing_; });
+      cv_.wait_for(lk, std::chrono::milliseconds(20), [&] { return q_.size() >= kWakeAt || closing_; });
       batch.swap(q_);
       done = closing_ && batch.empty();
     }

@@ -420,7 +420,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
       const auto it = adv.find(p.channel);
       if (it == adv.end()) continue;
       if (p.live) {
-        p.live->feed(view);
+        p.live->feed(view, now);
       } else {
         const json j = json::parse(p.json, nullptr, false);
         if (!j.is_discarded()) view.on_sample(it->second.topic, j, now);
@@ -581,6 +581,10 @@ void WebServer::publish(std::uint32_t channel, std::uint64_t t_ns, std::shared_p
     return;
   }
   impl_->inbox.push_back({channel, t_ns, {}, std::move(sample)});
+}
+
+void WebServer::with_view(std::function<void(live::RunView&)> f) {
+  net::post(impl_->ioc, [impl = impl_, f = std::move(f)] { f(impl->view); });
 }
 
 void WebServer::set_info(const json& info) {

@@ -19,6 +19,7 @@
 // Read-only: the page and the Foxglove endpoint only receive; HTTP methods other than GET/HEAD are
 // refused, and Foxglove operations that would publish, set parameters or call services are refused.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -41,7 +42,7 @@ namespace dcalnet::web {
 class LiveSample {
  public:
   virtual ~LiveSample() = default;
-  virtual void feed(live::RunView& view) const = 0;
+  virtual void feed(live::RunView& view, double wall_s) const = 0;
   virtual void write_json(std::string& out) const = 0;
 };
 
@@ -93,6 +94,8 @@ class WebServer {
   void publish(std::uint32_t channel, std::uint64_t t_ns, std::string json);
   /// The same without JSON (see LiveSample). Thread-safe.
   void publish(std::uint32_t channel, std::uint64_t t_ns, std::shared_ptr<const LiveSample> sample);
+  /// Runs `f` on the server thread with the page's RunView (e.g. set_torque_limit). Thread-safe.
+  void with_view(std::function<void(live::RunView&)> f);
   /// Shown on the page beside the run's state (source, domains, ...). Thread-safe.
   void set_info(const nlohmann::json& info);
   /// The page's state (as /api/state serves it). Thread-safe.

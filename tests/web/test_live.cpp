@@ -202,6 +202,35 @@ TEST(RunView, ErrorsAreOfTheTrueStateAgainstTheTableRowOfItsTime) {
   EXPECT_GE(points, 1890u);  // all but the newest 10 ms bucket (still open: 10 samples at most)
 }
 
+// Saturation from applied_torque at the scenario's limit (the plant clamps to exactly ±limit):
+// 30 steps with joint 1 at +10 N·m and 10 with joint 2 at −5 N·m of 100 → 40 steps, 0.04 s.
+// ServiceStats: the publishing service's section, flattened, with its memory, on the page.
+TEST(RunView, SaturatedTimeAtTheLimitAndServiceStatsCounters) {
+  live::RunView v;
+  v.set_torque_limit({10.0, 5.0}, 1e-3);
+  for (std::uint64_t k = 0; k < 100; ++k) {
+    const double t = static_cast<double>(k) * 1e-3;
+    v.on_sample("dcalnet/joint_state", state_msg(k, t), 0.0);
+    const std::vector<double> tau{k < 30 ? 10.0 : 3.0, k >= 90 ? -5.0 : 4.999};
+    v.on_sample("dcalnet/applied_torque", {{"robot_id", 0}, {"seq", k}, {"state_seq", k}, {"send_stamp_ns", 0}, {"tau", tau}, {"law", "dcal"}}, 0.0);
+  }
+  v.on_sample("dcalnet/service_stats", {{"service", "plant"}, {"seq", 3}, {"t", 0.1}, {"rss_kb", 1000}, {"rss_peak_kb", 1200},
+                                        {"controller", nullptr}, {"planner", nullptr},
+                                        {"plant", {{"steps_done", 100}, {"rejected", {{"total", 2}, {"stale", 1}}}}}}, 0.0);
+  const json s = v.state();
+  EXPECT_EQ(s["saturation"]["steps"], 40);
+  EXPECT_EQ(s["saturation"]["applied_steps"], 100);
+  EXPECT_NEAR(s["saturation"]["time_s"].get<double>(), 0.040, 1e-12);
+  EXPECT_NEAR(s["saturation"]["fraction"].get<double>(), 0.4, 1e-12);
+  const json& c = s["services"]["plant"]["counters"];
+  EXPECT_EQ(c["steps_done"], 100);
+  EXPECT_EQ(c["rejected.total"], 2);
+  EXPECT_EQ(c["rss_kb"], 1000);
+  // no limit: nothing claimed
+  live::RunView none;
+  EXPECT_TRUE(none.state()["saturation"].is_null());
+}
+
 TEST(RunView, PlantTimeGoingBackIsANewRun) {
   live::RunView v;
   for (std::uint64_t k = 0; k < 3000; ++k) v.on_sample("dcalnet/joint_state", state_msg(k, static_cast<double>(k) * 1e-3), 0.0);

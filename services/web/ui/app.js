@@ -165,6 +165,9 @@
     if (last.V !== undefined) rows.push(["V", fmt(last.V)]);
     if (last.pe_index !== undefined) rows.push(["PE index", fmt(last.pe_index)]);
     (last.e || []).forEach((x, i) => rows.push([`e${i + 1}`, fmt(x)]));
+    const sat = st.saturation;
+    if (sat) rows.push(["time saturated", `<span id="saturated">${fmt(sat.time_s, 4)} s (${fmt(100 * sat.fraction, 3)} % of ${sat.applied_steps} steps; limit ${sat.limit.map((x) => fmt(x, 4)).join(", ")} N·m)</span>`]);
+    else rows.push(["time saturated", "no torque limit (arm.torque_limit: [])"]);
     $("last").tBodies[0].innerHTML = rows.map((r) => `<tr><td>${r[0]}</td><td>${r[1]}</td></tr>`).join("");
     // alarms
     const al = st.alarms || { mask: 0, log: [] };
@@ -188,8 +191,13 @@
     $("counters").tBodies[0].innerHTML = crow.map((r) => `<tr><td>${escapeHtml(r[0])}</td><td>${escapeHtml(String(r[1]))}</td></tr>`).join("");
     // services
     const now = Math.max(0, ...Object.values(st.services || {}).map((s) => s.last_seen_s || 0));
-    $("services").tBodies[0].innerHTML = Object.entries(st.services || {}).map(([name, s]) =>
-      `<tr><td>${escapeHtml(name)}</td><td class="state-${s.state}">${s.state}</td><td>${s.pid}</td><td>${fmt(s.t, 4)}</td><td>${fmt(now - s.last_seen_s, 2)} s ago</td></tr>`).join("");
+    const placed = info.processes || {};
+    $("services").tBodies[0].innerHTML = Object.entries(st.services || {}).map(([name, s]) => {
+      const p = placed[name] || {};
+      const vendor = s.vendor || p.backend || "?";
+      const mism = s.vendor && p.backend && s.vendor !== p.backend ? ` (placed: ${escapeHtml(p.backend)})` : "";
+      return `<tr><td>${escapeHtml(name)}</td><td class="state-${s.state}">${s.state}</td><td>${escapeHtml(p.host || "?")}</td><td>${escapeHtml(vendor)}${mism}</td><td>${s.pid}</td><td>${fmt(s.t, 4)}</td><td>${fmt(now - s.last_seen_s, 2)} s ago</td></tr>`;
+    }).join("");
   }
 
   function escapeHtml(s) {
