@@ -329,10 +329,11 @@ void RunView::on_command(std::uint64_t seq, std::uint64_t state_seq, std::int64_
   const StateStamp& st = states_[key % states_.size()];
   if (st.seq != key) return;  // its state was not seen (yet): no time to put it at
   if (applied && !torque_limit_.empty()) {
-    // saturated: some |τ_i| at its limit (the plant clamps to exactly ±limit: scenario arm.torque_limit)
+    // saturated: some |τ_i| at its limit (the plant clamps to exactly ±limit: scenario arm.torque_limit);
+    // the same rule as the monitor's summary.json saturated_s (sim::Recorder), so the page equals it
     bool sat = false;
     for (std::size_t i = 0; i < tau.size() && i < torque_limit_.size(); ++i)
-      sat = sat || std::abs(tau[i]) >= torque_limit_[i] * (1.0 - 1e-12);
+      sat = sat || std::abs(tau[i]) >= torque_limit_[i];
     ++applied_steps_;
     if (sat) ++saturated_steps_;
   }
@@ -406,6 +407,7 @@ json RunView::state() const {
           {"saturation", sat},
           {"last", last},
           {"t", latest_t_},
+          {"runs", runs_},
           {"samples", counts},
           {"malformed", mal},
           {"memory_bytes", store_.memory_bytes()}};

@@ -1,9 +1,17 @@
-// End to end, as a user would (ctest label `system`: DDS sockets, run under netguard): a short
-// lockstep run of case ii (DCAL) with `dcalnet watch` and `dcalnet record` attached; headless
-// Chromium on the dashboard and a Foxglove client on the endpoint during the run; then the
-// recording read by @mcap/core, exported back to CSV, and replayed into a second watcher.
+// End to end, as a user would (ctest label `system`: DDS sockets, run under netguard): a lockstep
+// run of case ii (DCAL) with `dcalnet watch` and `dcalnet record` attached; headless Chromium on the
+// dashboard and a Foxglove client on the endpoint during the run; then the recording read by
+// @mcap/core, exported back to CSV, and replayed into a second watcher. The experiment is
+// mixed-vendor-case2-dcal.yaml (planner on Fast DDS, the rest on Cyclone) on case2-dd.yaml with the
+// drives' limits lowered to 120 / 70 N·m so that DCAL saturates (0.196 s in `dcalnet sim`) and
+// still completes.
 //   - the page's displayed final Θ̂ equals summary.json's theta_final to the page's precision (6
 //     significant digits), with no console error; a screenshot is saved
+//   - the page's time saturated equals summary.json's saturated_s (the same count of applied
+//     torques at the limit times the control period), and it is not zero
+//   - the page's services table: each service's state, host and DDS vendor (read from its
+//     heartbeat writer's GUID) equal launcher.json's last heartbeat state and backend and the run's
+//     placement (every host "local")
 //   - the Foxglove client receives messages on every channel that carried data
 //   - per-channel MCAP counts plus the sequence gaps the recorder reported equal the run's steps for
 //     the 1 kHz topics (never a silent loss), every message validates against its channel's JSON
@@ -11,7 +19,8 @@
 //     machine: the kernel drops datagrams when a socket's receive buffer overflows (UdpRcvbufErrors)
 //     and the state/command writers keep one sample of history, so the repair has nothing to resend
 //   - `dcalnet export` writes timeseries.csv and analysis.csv byte-identical to the run folder's
-//   - `dcalnet replay --rate max` into other domains: a watcher there ends on the same Θ̂
+//   - `dcalnet replay --rate max` into the same domains, the same watcher and page still attached:
+//     a new run on the page that ends on the same Θ̂ (summary.json's)
 "use strict";
 const test = require("node:test");
 const assert = require("node:assert");
@@ -27,7 +36,19 @@ const { waitFile } = require("./source");
 
 const BIN = process.env.DCALNET_BIN_DIR;
 const DEPLOY = path.join(__dirname, "..", "..", "deploy");
-const EXP = path.join(DEPLOY, "experiments", "case2-dcal.yaml");
+// the experiment (see above), written into the test's folder: a saturating, mixed-vendor case ii
+function writeExperiment(dir) {
+  const sc = fs.readFileSync(path.join(DEPLOY, "scenarios", "case2-dd.yaml"), "utf8")
+    .replace(/torque_limit: \[180\.0, 90\.0\]/, "torque_limit: [120.0, 70.0]");
+  assert.ok(sc.includes("torque_limit: [120.0, 70.0]"), "case2-dd.yaml's torque_limit line changed: update this test");
+  fs.writeFileSync(path.join(dir, "case2-dd-low.yaml"), sc);
+  const ex = fs.readFileSync(path.join(DEPLOY, "experiments", "mixed-vendor-case2-dcal.yaml"), "utf8")
+    .replace(/^scenario: .*$/m, "scenario: case2-dd-low.yaml")
+    .replace(/^name: .*$/m, "name: e2e-case2-dd-low");
+  const file = path.join(dir, "experiment.yaml");
+  fs.writeFileSync(file, ex);
+  return file;
+}
 const ARTIFACTS = process.env.DCALNET_ARTIFACTS || path.join(BIN || ".", "..", "test-artifacts");
 const FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
   "--disable-component-update", "--disable-sync", "--no-first-run"];
@@ -53,6 +74,7 @@ test("launch with watch + record: dashboard, Foxglove, MCAP, export and replay a
   assert.ok(BIN, "DCALNET_BIN_DIR must name the build's bin folder");
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), "dcalnet-e2e-"));
   t.after(() => fs.rmSync(dir, { recursive: true, force: true }));
+  const EXP = writeExperiment(dir);
   const ports = path.join(dir, "watch.json"), mcap = path.join(dir, "run.mcap"), out = path.join(dir, "run");
   const watch = start(["watch", "--experiment", EXP, "--http", "127.0.0.1:0", "--foxglove", "127.0.0.1:0", "--ports-file", ports], t);
   const rec = start(["record", "--experiment", EXP, "--out", mcap, "--compression", "zstd", "--stats-out", path.join(dir, "rec.json")], t);
@@ -82,6 +104,35 @@ test("launch with watch + record: dashboard, Foxglove, MCAP, export and replay a
     const el = document.getElementById(`theta-hat-${i}`);
     return el && el.textContent === x;
   }), want, { timeout: 30000 });
+  // time saturated: the page's figure (4 significant digits) and the state it is drawn from
+  assert.ok(summary.saturated_s > 0, "the lowered limits saturate (else this check proves nothing)");
+  const wantSat = `${Number(summary.saturated_s).toPrecision(4)} s`;
+  await page.waitForFunction((w) => {
+    const el = document.getElementById("saturated");
+    return el && el.textContent.startsWith(w);
+  }, wantSat, { timeout: 30000 }).catch(async () => {
+    assert.fail(`page shows "${await page.textContent("#saturated").catch(() => "(none)")}", summary.json saturated_s = ${summary.saturated_s}`);
+  });
+  const state = await (await fetch(urls.dashboard + "api/state")).json();
+  assert.strictEqual(state.saturation.applied_steps, summary.steps_planned, "the watcher saw every applied torque");
+  assert.ok(Math.abs(state.saturation.time_s - summary.saturated_s) < 1e-9, `saturation ${JSON.stringify(state.saturation)} vs ${summary.saturated_s}`);
+  // services: state, host, vendor against launcher.json and the placement
+  const launcher = JSON.parse(fs.readFileSync(path.join(out, "launcher.json"), "utf8"));
+  const want_rows = Object.fromEntries(launcher.processes.filter((p) => p.last_heartbeat).map((p) => [p.name, p]));
+  assert.ok(want_rows.planner && want_rows.planner.backend === "fastdds", "the planner runs on Fast DDS");
+  let rows = {};
+  for (let i = 0; i < 50; i++) {
+    rows = Object.fromEntries((await page.$$eval("#services tbody tr", (trs) => trs.map((tr) => [...tr.cells].map((c) => c.textContent))))
+      .map((c) => [c[0], { state: c[1], host: c[2], vendor: c[3] }]));
+    if (Object.keys(want_rows).every((n) => rows[n] && rows[n].state === want_rows[n].last_heartbeat.state)) break;
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  for (const [name, p] of Object.entries(want_rows)) {
+    assert.ok(rows[name], `the page lists ${name}: ${JSON.stringify(rows)}`);
+    assert.strictEqual(rows[name].state, p.last_heartbeat.state, `${name}: state as launcher.json's last heartbeat`);
+    assert.strictEqual(rows[name].host, "local", `${name}: host as placed`);
+    assert.strictEqual(rows[name].vendor, p.backend, `${name}: the vendor of its heartbeat writer = launcher.json's backend`);
+  }
   fs.mkdirSync(ARTIFACTS, { recursive: true });
   await page.screenshot({ path: path.join(ARTIFACTS, "dashboard-case2-dcal.png"), fullPage: true });
   assert.deepStrictEqual(errors, []);
@@ -114,28 +165,34 @@ test("launch with watch + record: dashboard, Foxglove, MCAP, export and replay a
   assert.deepStrictEqual(m.invalid, []);
 
   // export: the run folder's CSVs, byte for byte (only a complete recording can give them)
-  if (gaps > 0) return;
+  if (gaps > 0) { console.log("# export and replay checks skipped: the recording has gaps"); return; }
   const exp = path.join(dir, "export");
   const ex = await run(["export", mcap, "--csv", exp]);
   assert.strictEqual(ex.code, 0, ex.out);
   for (const f of ["timeseries.csv", "analysis.csv"])
     assert.ok(fs.readFileSync(path.join(exp, f)).equals(fs.readFileSync(path.join(out, f))), `${f} identical`);
 
-  // replay into other domains, watched there
-  const ports2 = path.join(dir, "watch2.json");
-  const watch2 = start(["watch", "--control-domain", "20", "--telemetry-domain", "21", "--http", "127.0.0.1:0", "--foxglove", "off", "--ports-file", ports2], t);
-  const urls2 = await waitFile(ports2, 30000, watch2);
-  await new Promise((r) => setTimeout(r, 1000));
-  const rp = await run(["replay", mcap, "--rate", "max", "--control-domain", "20", "--telemetry-domain", "21"]);
+  // replay into the same dashboard: the run's domains, the first watcher and the page still
+  // attached (the services have stopped, the recorder too). Plant time going back starts a new run
+  // on the page (state.runs + 1, its Θ̂ cleared); it must end on the recorded final Θ̂.
+  const before = await (await fetch(urls.dashboard + "api/state")).json();
+  const rp = await run(["replay", mcap, "--rate", "max", "--experiment", EXP]);
   assert.strictEqual(rp.code, 0, rp.out);
   let st = null;
-  for (let i = 0; i < 100; i++) {
-    st = await (await fetch(urls2.dashboard + "api/state")).json();
-    if (st.last && st.last.theta_hat && st.last.theta_hat.map((x) => Number(x).toPrecision(6)).join() === want.join()) break;
+  for (let i = 0; i < 150; i++) {
+    st = await (await fetch(urls.dashboard + "api/state")).json();
+    if (st.runs > before.runs && st.last.theta_hat && st.last.theta_hat.map((x) => Number(x).toPrecision(6)).join() === want.join()) break;
     await new Promise((r) => setTimeout(r, 200));
   }
-  assert.deepStrictEqual(st.last.theta_hat.map((x) => Number(x).toPrecision(6)), want, "the replayed run ends on the same Θ̂");
+  await page.waitForFunction((w) => w.every((x, i) => {
+    const el = document.getElementById(`theta-hat-${i}`);
+    return el && el.textContent === x;
+  }), want, { timeout: 10000 }).catch(() => {});
+  assert.strictEqual(st.runs, before.runs + 1, "the replay is a new run on the same page");
+  assert.deepStrictEqual(st.last.theta_hat.map((x) => Number(x).toPrecision(6)), want, "the replayed run ends on the recorded Θ̂ (= summary.json)");
+  const shown = await page.evaluate((n) => [...Array(n).keys()].map((i) => document.getElementById(`theta-hat-${i}`).textContent), want.length);
+  assert.deepStrictEqual(shown, want, "the page shows the replayed run's final Θ̂ (= summary.json)");
+  assert.deepStrictEqual(errors, []);
   watch.kill("SIGINT");
-  watch2.kill("SIGINT");
   assert.strictEqual(await watch.done, 0);
 });
