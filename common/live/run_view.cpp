@@ -101,9 +101,20 @@ std::size_t RunView::s(const std::string& name, const std::string& group, const 
   return store_.series({name, group, label, unit});
 }
 
-void RunView::new_run_if_restarted(double t) {
-  // Plant time going back by more than a second means a new run (a watcher outlives runs).
-  if (latest_t_ > 1.0 && t < latest_t_ - 1.0) {
+void RunView::new_run_if_restarted(Clock c, double t) {
+  // A stream's own time going back by more than a second means a new run (a watcher outlives
+  // runs). Each stream is compared with itself only: in lockstep the telemetry (estimates, truth,
+  // status) lags the plant's joint_state by up to ~1 s, and a replay at full speed more. The first
+  // stream to go back starts the new run; the others, still on the previous run then, join it when
+  // they go back in turn (no second reset).
+  double& latest = clock_t_[c];
+  if (latest > 1.0 && t < latest - 1.0 && !clock_in_run_[c]) {
+    clock_in_run_[c] = true;
+    latest = t;
+    latest_t_ = run_time();
+    return;
+  }
+  if (latest > 1.0 && t < latest - 1.0) {
     store_.clear();
     std::fill(states_.begin(), states_.end(), StateStamp{});
     latency_recent_.clear();
@@ -118,10 +129,20 @@ void RunView::new_run_if_restarted(double t) {
     saturated_steps_ = applied_steps_ = 0;
     last_q_.clear(), last_e_.clear(), last_ev_.clear(), last_theta_hat_.clear(), last_theta_.clear();
     latest_t_ = t;
+    for (std::size_t k = 0; k < kClocks; ++k) clock_in_run_[k] = k == c || clock_t_[k] <= t + 1.0;
+    latest = t;
     ++runs_;
     touch();
   }
-  latest_t_ = std::max(latest_t_, t);
+  latest = std::max(latest, t);
+  if (clock_in_run_[c]) latest_t_ = std::max(latest_t_, t);
+}
+
+double RunView::run_time() const {
+  double t = 0.0;
+  for (std::size_t k = 0; k < kClocks; ++k)
+    if (clock_in_run_[k]) t = std::max(t, clock_t_[k]);
+  return t;
 }
 
 void RunView::on_sample(const std::string& topic, const json& m, double wall_s) {
@@ -151,7 +172,7 @@ void RunView::on_sample(const std::string& topic, const json& m, double wall_s) 
       on_truth(t, th, payload, q, qd);
     } else if (topic == "dcalnet/adaptation_status") {
       const double t = num(m, "t");
-      new_run_if_restarted(t);
+      new_run_if_restarted(kStatusClock, t);
       const double v = num(m, "lyapunov_v"), te = num(m, "theta_error_norm"), pe = num(m, "pe_index"), dr = num(m, "drift");
       store_.add(s("V", "V", "V", ""), t, v);
       store_.add(s("theta_error_norm", "theta_err", "|Θ̃|", ""), t, te);
@@ -270,7 +291,7 @@ std::size_t RunView::cached(Ids& ids, std::size_t i, const char* name, const cha
 void RunView::on_joint_state(std::uint64_t seq, double t, std::int64_t stamp_ns, std::span<const double> q,
                              std::span<const double> qd) {
   ++hot_[0];
-  new_run_if_restarted(t);
+  new_run_if_restarted(kStateClock, t);
   states_[seq % states_.size()] = {seq, t, stamp_ns};
   for (std::size_t i = 0; i < q.size(); ++i) store_.add(cached(ids_.q, i, "q", "q", "q", "", "rad"), t, q[i]);
   last_q_.assign(q.begin(), q.end());
@@ -290,7 +311,7 @@ std::optional<std::size_t> RunView::table_row(double t, std::size_t n) const {
 
 void RunView::on_estimate(double t, std::span<const double> theta_hat, const std::string& law) {
   ++hot_[1];
-  new_run_if_restarted(t);
+  new_run_if_restarted(kEstimateClock, t);
   for (std::size_t i = 0; i < theta_hat.size(); ++i)
     store_.add(cached(ids_.theta_hat, i, "theta_hat", "theta", "Θ̂", "", ""), t, theta_hat[i]);
   last_theta_hat_.assign(theta_hat.begin(), theta_hat.end());
@@ -304,7 +325,7 @@ void RunView::on_truth(double t, std::span<const double> theta, double payload_m
   // e and e_v. joint_state carries the *measured* q, q̇, which in case ii include the measurement
   // disturbances d_p, d_v (±0.5 rad, ±1 rad/s): an error from it is a band of sensor noise.
   ++hot_[2];
-  new_run_if_restarted(t);
+  new_run_if_restarted(kTruthClock, t);
   for (std::size_t i = 0; i < theta.size(); ++i) store_.add(cached(ids_.theta, i, "theta", "theta", "Θ", "", ""), t, theta[i]);
   if (ids_.payload == kNoSeries) ids_.payload = s("payload", "payload", "m_L", "kg");
   store_.add(ids_.payload, t, payload_mass);
@@ -325,9 +346,8 @@ void RunView::on_truth(double t, std::span<const double> theta, double payload_m
 void RunView::on_command(std::uint64_t seq, std::uint64_t state_seq, std::int64_t stamp_ns, std::span<const double> tau,
                          bool applied) {
   ++hot_[applied ? 4 : 3];
-  const std::uint64_t key = applied ? seq : state_seq;
-  const StateStamp& st = states_[key % states_.size()];
-  if (st.seq != key) return;  // its state was not seen (yet): no time to put it at
+  // (counted whether or not its joint_state was seen: applied_torque is reliable with a deep
+  // history, the keep-last-1 joint_state is not)
   if (applied && !torque_limit_.empty()) {
     // saturated: some |τ_i| at its limit (the plant clamps to exactly ±limit: scenario arm.torque_limit);
     // the same rule as the monitor's summary.json saturated_s (sim::Recorder), so the page equals it
@@ -337,6 +357,9 @@ void RunView::on_command(std::uint64_t seq, std::uint64_t state_seq, std::int64_
     ++applied_steps_;
     if (sat) ++saturated_steps_;
   }
+  const std::uint64_t key = applied ? seq : state_seq;
+  const StateStamp& st = states_[key % states_.size()];
+  if (st.seq != key) return;  // its state was not seen (yet): no time to put it at
   for (std::size_t i = 0; i < tau.size(); ++i) {
     if (applied) store_.add(cached(ids_.tau, i, "tau", "tau", "τ", " applied", "N·m"), st.t, tau[i]);
     else store_.add(cached(ids_.tau_cmd, i, "tau_cmd", "tau", "τ", " commanded", "N·m"), st.t, tau[i]);

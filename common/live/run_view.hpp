@@ -76,7 +76,11 @@ class RunView {
   std::uint64_t runs() const { return runs_; }
 
  private:
-  void new_run_if_restarted(double t);
+  /// The streams whose own time marks a new run (each is a clock of its own: in lockstep the
+  /// telemetry lags the control domain by up to ~1 s, the plant's look-ahead).
+  enum Clock : std::size_t { kStateClock, kEstimateClock, kTruthClock, kStatusClock, kClocks };
+  void new_run_if_restarted(Clock c, double t);
+  double run_time() const;  ///< the newest time of the streams on the current run
   void on_table(const nlohmann::json& m);
   static constexpr std::size_t kNoSeries = ~std::size_t{0};
   using Ids = std::vector<std::size_t>;
@@ -128,6 +132,8 @@ class RunView {
   double control_period_ = 0.0;
   std::uint64_t saturated_steps_ = 0, applied_steps_ = 0;
   double latest_t_ = 0.0;
+  std::array<double, kClocks> clock_t_{};      // each stream's newest time
+  std::array<bool, kClocks> clock_in_run_{true, true, true, true};  // false: still on the previous run
   std::uint64_t runs_ = 0, state_version_ = 0;
 };
 

@@ -239,6 +239,32 @@ TEST(RunView, PlantTimeGoingBackIsANewRun) {
   EXPECT_LT(v.store().latest_t(), 0.5);
 }
 
+// In lockstep the telemetry lags the plant's joint_state by up to ~1 s (the plant runs ahead of
+// the monitor's rows by the truth history less two status periods); here 1.5 s, more than the
+// 1 s step back that marks a new run. One run must stay one run (the page's saturated count and
+// series are not wiped mid-run), and a real restart, seen first on joint_state and 1.5 s later
+// on plant_truth, is exactly one new run.
+TEST(RunView, TelemetryLaggingTheStateIsNotANewRunAndARestartCountsOnce) {
+  live::RunView v;
+  const auto truth = [](std::uint64_t k, double t) {
+    return json{{"robot_id", 0}, {"seq", k}, {"t", t}, {"theta", {1.0, 2.0, 3.0}}, {"payload_mass", 0.5}, {"q", {0.0, 0.0}}, {"qd", {0.0, 0.0}}};
+  };
+  constexpr std::uint64_t kLag = 1500;  // steps of 1 ms
+  const auto run = [&](std::uint64_t steps) {
+    for (std::uint64_t k = 0; k < steps + kLag; ++k) {
+      if (k < steps) v.on_sample("dcalnet/joint_state", state_msg(k, static_cast<double>(k) * 1e-3), 0.0);
+      if (k >= kLag) v.on_sample("dcalnet/plant_truth", truth(k - kLag, static_cast<double>(k - kLag) * 1e-3), 0.0);
+    }
+  };
+  run(5000);
+  EXPECT_EQ(v.runs(), 0u);
+  EXPECT_NEAR(v.state()["t"].get<double>(), 4.999, 1e-9);
+  run(3000);
+  EXPECT_EQ(v.runs(), 1u);
+  EXPECT_NEAR(v.state()["t"].get<double>(), 2.999, 1e-9);
+  EXPECT_EQ(v.state()["runs"], 1);
+}
+
 TEST(Foxglove, MessageDataFrameIsLittleEndianOpcode1) {
   const std::string f = web::foxglove::message_data(0x01020304u, 0x1122334455667788ull, "{}");
   ASSERT_EQ(f.size(), 1u + 4u + 8u + 2u);
