@@ -101,9 +101,20 @@ std::size_t RunView::s(const std::string& name, const std::string& group, const 
   return store_.series({name, group, label, unit});
 }
 
-void RunView::new_run_if_restarted(double t) {
-  // Plant time going back by more than a second means a new run (a watcher outlives runs).
-  if (latest_t_ > 1.0 && t < latest_t_ - 1.0) {
+void RunView::new_run_if_restarted(Clock c, double t) {
+  // A stream's own time going back by more than a second means a new run (a watcher outlives
+  // runs). Each stream is compared with itself only: in lockstep the telemetry (estimates, truth,
+  // status) lags the plant's joint_state by up to ~1 s, and a replay at full speed more. The first
+  // stream to go back starts the new run; the others, still on the previous run then, join it when
+  // they go back in turn (no second reset).
+  double& latest = clock_t_[c];
+  if (latest > 1.0 && t < latest - 1.0 && !clock_in_run_[c]) {
+    clock_in_run_[c] = true;
+    latest = t;
+    latest_t_ = run_time();
+    return;
+  }
+  if (latest > 1.0 && t < latest - 1.0) {
     store_.clear();
     std::fill(states_.begin(), states_.end(), StateStamp{});
     latency_recent_.clear();
@@ -115,12 +126,23 @@ void RunView::new_run_if_restarted(double t) {
     alarm_log_ = json::array();
     last_ = json::object();
     ids_ = {};
+    saturated_steps_ = applied_steps_ = 0;
     last_q_.clear(), last_e_.clear(), last_ev_.clear(), last_theta_hat_.clear(), last_theta_.clear();
     latest_t_ = t;
+    for (std::size_t k = 0; k < kClocks; ++k) clock_in_run_[k] = k == c || clock_t_[k] <= t + 1.0;
+    latest = t;
     ++runs_;
     touch();
   }
-  latest_t_ = std::max(latest_t_, t);
+  latest = std::max(latest, t);
+  if (clock_in_run_[c]) latest_t_ = std::max(latest_t_, t);
+}
+
+double RunView::run_time() const {
+  double t = 0.0;
+  for (std::size_t k = 0; k < kClocks; ++k)
+    if (clock_in_run_[k]) t = std::max(t, clock_t_[k]);
+  return t;
 }
 
 void RunView::on_sample(const std::string& topic, const json& m, double wall_s) {
@@ -150,7 +172,7 @@ void RunView::on_sample(const std::string& topic, const json& m, double wall_s) 
       on_truth(t, th, payload, q, qd);
     } else if (topic == "dcalnet/adaptation_status") {
       const double t = num(m, "t");
-      new_run_if_restarted(t);
+      new_run_if_restarted(kStatusClock, t);
       const double v = num(m, "lyapunov_v"), te = num(m, "theta_error_norm"), pe = num(m, "pe_index"), dr = num(m, "drift");
       store_.add(s("V", "V", "V", ""), t, v);
       store_.add(s("theta_error_norm", "theta_err", "|Θ̃|", ""), t, te);
@@ -184,6 +206,28 @@ void RunView::on_sample(const std::string& topic, const json& m, double wall_s) 
         const json d = json::parse(detail, nullptr, false);
         if (d.is_object()) e["counters"] = d;
       }
+    } else if (topic == "dcalnet/service_stats") {
+      // the typed counters (ServiceStats): the publishing service's section, flattened one level
+      // ("rejected.total"), plus its memory; shown beside the heartbeat's state
+      const std::string svc = str(m, "service");
+      json c = json::object();
+      for (const char* section : {"controller", "plant", "planner"}) {
+        const auto it = m.find(section);
+        if (it == m.end() || !it->is_object()) continue;
+        for (const auto& [k, v] : it->items()) {
+          if (v.is_object()) {
+            for (const auto& [k2, v2] : v.items()) c[k + "." + k2] = v2;
+          } else {
+            c[k] = v;
+          }
+        }
+      }
+      for (const char* k : {"rss_kb", "rss_peak_kb"})
+        if (m.contains(k)) c[k] = m[k];
+      json& e = services_[svc];
+      e["counters"] = std::move(c);
+      e["stats_seq"] = m.value("seq", 0);
+      touch();
     } else if (topic == "dcalnet/link_stats") {
       links_[str(m, "link")] = m;
       touch();
@@ -225,6 +269,18 @@ void RunView::on_table(const json& m) {
   for (std::size_t r = 0; r < rows; ++r) have_row_[first + r] = true;
 }
 
+void RunView::set_vendor(const std::string& service, const std::string& vendor) {
+  json& e = services_[service];
+  if (e.value("vendor", "") != vendor) touch();
+  e["vendor"] = vendor;
+}
+
+void RunView::set_torque_limit(std::vector<double> limit, double control_period) {
+  torque_limit_ = std::move(limit);
+  control_period_ = control_period;
+  touch();
+}
+
 std::size_t RunView::cached(Ids& ids, std::size_t i, const char* name, const char* group, const char* label,
                             const char* label_suffix, const char* unit) {
   if (i >= ids.size()) ids.resize(i + 1, kNoSeries);
@@ -235,7 +291,7 @@ std::size_t RunView::cached(Ids& ids, std::size_t i, const char* name, const cha
 void RunView::on_joint_state(std::uint64_t seq, double t, std::int64_t stamp_ns, std::span<const double> q,
                              std::span<const double> qd) {
   ++hot_[0];
-  new_run_if_restarted(t);
+  new_run_if_restarted(kStateClock, t);
   states_[seq % states_.size()] = {seq, t, stamp_ns};
   for (std::size_t i = 0; i < q.size(); ++i) store_.add(cached(ids_.q, i, "q", "q", "q", "", "rad"), t, q[i]);
   last_q_.assign(q.begin(), q.end());
@@ -255,7 +311,7 @@ std::optional<std::size_t> RunView::table_row(double t, std::size_t n) const {
 
 void RunView::on_estimate(double t, std::span<const double> theta_hat, const std::string& law) {
   ++hot_[1];
-  new_run_if_restarted(t);
+  new_run_if_restarted(kEstimateClock, t);
   for (std::size_t i = 0; i < theta_hat.size(); ++i)
     store_.add(cached(ids_.theta_hat, i, "theta_hat", "theta", "Θ̂", "", ""), t, theta_hat[i]);
   last_theta_hat_.assign(theta_hat.begin(), theta_hat.end());
@@ -269,7 +325,7 @@ void RunView::on_truth(double t, std::span<const double> theta, double payload_m
   // e and e_v. joint_state carries the *measured* q, q̇, which in case ii include the measurement
   // disturbances d_p, d_v (±0.5 rad, ±1 rad/s): an error from it is a band of sensor noise.
   ++hot_[2];
-  new_run_if_restarted(t);
+  new_run_if_restarted(kTruthClock, t);
   for (std::size_t i = 0; i < theta.size(); ++i) store_.add(cached(ids_.theta, i, "theta", "theta", "Θ", "", ""), t, theta[i]);
   if (ids_.payload == kNoSeries) ids_.payload = s("payload", "payload", "m_L", "kg");
   store_.add(ids_.payload, t, payload_mass);
@@ -290,6 +346,17 @@ void RunView::on_truth(double t, std::span<const double> theta, double payload_m
 void RunView::on_command(std::uint64_t seq, std::uint64_t state_seq, std::int64_t stamp_ns, std::span<const double> tau,
                          bool applied) {
   ++hot_[applied ? 4 : 3];
+  // (counted whether or not its joint_state was seen: applied_torque is reliable with a deep
+  // history, the keep-last-1 joint_state is not)
+  if (applied && !torque_limit_.empty()) {
+    // saturated: some |τ_i| at its limit (the plant clamps to exactly ±limit: scenario arm.torque_limit);
+    // the same rule as the monitor's summary.json saturated_s (sim::Recorder), so the page equals it
+    bool sat = false;
+    for (std::size_t i = 0; i < tau.size() && i < torque_limit_.size(); ++i)
+      sat = sat || std::abs(tau[i]) >= torque_limit_[i];
+    ++applied_steps_;
+    if (sat) ++saturated_steps_;
+  }
   const std::uint64_t key = applied ? seq : state_seq;
   const StateStamp& st = states_[key % states_.size()];
   if (st.seq != key) return;  // its state was not seen (yet): no time to put it at
@@ -329,6 +396,11 @@ json RunView::state() const {
     lat["p90_us"] = pct(0.90);
     lat["p99_us"] = pct(0.99);
   }
+  json sat = nullptr;
+  if (!torque_limit_.empty())
+    sat = {{"limit", torque_limit_}, {"steps", saturated_steps_}, {"applied_steps", applied_steps_},
+           {"time_s", static_cast<double>(saturated_steps_) * control_period_},
+           {"fraction", applied_steps_ ? static_cast<double>(saturated_steps_) / static_cast<double>(applied_steps_) : 0.0}};
   json mal = json::object();
   for (const auto& [k, v] : malformed_) mal[k] = v;
   json counts = json::object();
@@ -355,8 +427,10 @@ json RunView::state() const {
           {"links", links_},
           {"alarms", {{"mask", alarms_}, {"text", alarm_text_}, {"log", alarm_log_}}},
           {"latency", lat},
+          {"saturation", sat},
           {"last", last},
           {"t", latest_t_},
+          {"runs", runs_},
           {"samples", counts},
           {"malformed", mal},
           {"memory_bytes", store_.memory_bytes()}};
