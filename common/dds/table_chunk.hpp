@@ -14,9 +14,11 @@ struct DcalTableChunk;
 }
 
 /// A chunk of a run's DCAL table; a whole table travels as many chunks, in row order. Keyed by
-/// table_id only: the keep-all, transient-local "table" QoS keeps every chunk in that instance's
-/// history and DDS delivers one instance's samples in write order, so a late reader gets the
-/// table complete and in order. On the wire the rows are flattened (idl/dcalnet.idl); TableRow::t
+/// table_id only, and DDS delivers one instance's samples in write order: the services stream it
+/// with the `table_window` QoS (reliable, transient-local, keep-last 32 chunks), so a late reader
+/// gets the window around the current step in order (loop/table_stream.hpp); with the keep-all
+/// `table` profile (tools, tests) the history keeps every chunk and a late reader gets the whole
+/// table. On the wire the rows are flattened (idl/dcalnet.idl); TableRow::t
 /// is not sent and is restored as (first_row + i) * row_period.
 struct TableChunkMsg {
   std::uint32_t table_id = 0;    ///< key

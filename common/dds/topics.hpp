@@ -43,7 +43,8 @@ struct TopicInfo {
   X(torque_command, TorqueCommandMsg, "dcalnet/torque_command", "control_command", Control,                   \
     "controller to plant: the torque answering a state")                                                      \
   X(dcal_table, TableChunkMsg, "dcalnet/dcal_table", "table", Control,                                        \
-    "planner to controller: the DCAL table in chunks (transient-local, keep-all)")                            \
+    "planner to controller: the DCAL table in chunks, a window of 32 ahead of the controller (the services: " \
+    "profile table_window, keep-last 32, transient-local; `table`, keep-all, is the whole table for tools)")   \
   X(experiment_control, ExperimentControlMsg, "dcalnet/experiment_control", "experiment_control", Control,     \
     "launcher to services: start, stop, abort")                                                               \
   X(param_estimate, ParamEstimateMsg, "dcalnet/param_estimate", "estimate", Telemetry,                        \

@@ -4,8 +4,10 @@
 //
 // A table is identified by table_id = a 32-bit FNV-1a hash of the resolved scenario (its YAML with
 // every key explicit), so a changed scenario gives a new id, and a restarted planner or controller
-// agrees on the id without talking. Chunks are keyed by (table_id, first_row): with the `table`
-// QoS (reliable, transient-local, keep-all) a late-joining reader receives every chunk.
+// agrees on the id without talking. Chunks are keyed by (table_id, first_row). The services stream
+// them with the `table_window` QoS (reliable, transient-local, keep-last 32: a late joiner gets the
+// window, loop/table_stream.hpp); with the `table` QoS (keep-all; tools, tests) a late-joining
+// reader receives every chunk.
 #include <cstdint>
 #include <string>
 #include <string_view>

@@ -351,7 +351,13 @@ std::string ControllerService::on_deactivate(bool /*finished*/) {
     std::lock_guard lk(m_);
     closed_ = true;  // no answer after this (the readers go in on_shutdown)
   }
-  est_out_->flush(std::chrono::seconds(5));  // every estimate reaches the monitor
+  // Every estimate reaches the monitor — within the launcher's stop grace (5 s after its Stop:
+  // this wait, the final stats and the node's last heartbeat fit in it), and at once if a signal
+  // comes meanwhile (its SIGTERM: stop now; SIGKILL follows).
+  const int signals = stop_signals();
+  if (!est_out_->flush(std::chrono::seconds(3), [&] { return stop_signals() > signals; }))
+    spdlog::warn("estimates not all acknowledged by the monitor ({} posted); it may lack the last ones",
+                 est_out_->posted());
   std::lock_guard lk(m_);
   const auto& c = core_->counters();
   spdlog::info("stopped: {} answered, {} dropped (empty answers), {} skipped, {} deadline misses, "

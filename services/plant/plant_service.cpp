@@ -324,7 +324,9 @@ std::string PlantService::on_deactivate(bool finished) {
   }
   // Everything the monitor needs is delivered before "done".
   lk.unlock();  // never wait on DDS with the lock a DDS callback may need
-  const bool delivered = truth_out_->flush(5s) && applied_out_->flush(5s);
+  const int signals = stop_signals();  // a signal meanwhile (the launcher's SIGTERM): stop now
+  const auto give_up = [&] { return stop_signals() > signals; };
+  const bool delivered = truth_out_->flush(5s, give_up) && applied_out_->flush(5s, give_up);
   if (!delivered) spdlog::warn("telemetry not acknowledged within 5 s; the monitor may lack the last samples");
   lk.lock();
   const auto& ac = core_->arbiter().counters();

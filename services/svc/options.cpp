@@ -13,9 +13,14 @@ namespace dcalnet::svc {
 namespace {
 // Lock-free so that the signal handler may touch it.
 std::atomic<bool> g_stop{false};
+std::atomic<int> g_stop_signals{0};
 static_assert(std::atomic<bool>::is_always_lock_free);
+static_assert(std::atomic<int>::is_always_lock_free);
 
-extern "C" void on_stop_signal(int /*sig*/) { g_stop.store(true, std::memory_order_relaxed); }
+extern "C" void on_stop_signal(int /*sig*/) {
+  g_stop.store(true, std::memory_order_relaxed);
+  g_stop_signals.fetch_add(1, std::memory_order_relaxed);
+}
 }  // namespace
 
 std::optional<ServiceOptions> parse_options(const std::string& service, int argc, char** argv,
@@ -74,6 +79,7 @@ void install_stop_signals() {
 }
 
 bool stop_requested() { return g_stop.load(std::memory_order_relaxed); }
+int stop_signals() { return g_stop_signals.load(std::memory_order_relaxed); }
 void request_stop() { g_stop.store(true, std::memory_order_relaxed); }
 void clear_stop() { g_stop.store(false, std::memory_order_relaxed); }
 

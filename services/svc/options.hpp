@@ -48,6 +48,10 @@ void setup_logging(const std::string& service, const std::string& level);
 /// Installs SIGINT/SIGTERM handlers that raise stop_requested() (async-signal-safe: an atomic).
 void install_stop_signals();
 bool stop_requested();
+/// SIGINT/SIGTERM received so far. A stop path that waits (telemetry acknowledgments) gives up
+/// when this grows while it waits: the launcher's SIGTERM after its Stop means "stop now", and
+/// its SIGKILL follows term_grace_s later.
+int stop_signals();
 /// For tests and in-process runs: raise or clear the flag by hand.
 void request_stop();
 void clear_stop();

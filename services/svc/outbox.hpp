@@ -8,8 +8,10 @@
 // catches up (back-pressure, counted): the run slows down instead of losing data. flush() waits
 // until everything posted is written and the readers acknowledged it. (How far the readers may
 // lag is the service's flow control: the plant's, see plant_service.hpp.)
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <cstdint>
 #include <mutex>
 #include <thread>
@@ -52,16 +54,26 @@ class Outbox {
     if (count_ * 2 >= slots_.size()) cv_.notify_all();  // half full: don't wait for the tick
   }
 
-  /// Waits until every posted sample is written and acknowledged by the reliable readers.
-  bool flush(std::chrono::milliseconds timeout) {
-    const auto until = std::chrono::steady_clock::now() + timeout;
+  /// Waits until every posted sample is written and acknowledged by the reliable readers — at
+  /// most `timeout`, and no longer than until `give_up()` says so (checked every 20 ms).
+  bool flush(std::chrono::milliseconds timeout, const std::function<bool()>& give_up = {}) {
+    using Clock = std::chrono::steady_clock;
+    constexpr auto kSlice = std::chrono::milliseconds(20);
+    const auto until = Clock::now() + timeout;
+    const auto abandoned = [&] { return give_up && give_up(); };
     {
       std::unique_lock lk(m_);
       cv_.notify_all();
-      if (!space_.wait_until(lk, until, [&] { return count_ == 0 && !writing_; })) return false;
+      while (!(count_ == 0 && !writing_)) {
+        if (Clock::now() >= until || abandoned()) return false;
+        space_.wait_until(lk, std::min(until, Clock::now() + kSlice));
+      }
     }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
-    return writer_.wait_for_acknowledgments(std::max(left, std::chrono::milliseconds(0)));
+    while (true) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+      if (writer_.wait_for_acknowledgments(std::clamp(left, std::chrono::milliseconds(0), kSlice))) return true;
+      if (left <= kSlice || abandoned()) return false;
+    }
   }
 
   std::uint64_t posted() const { std::lock_guard lk(m_); return posted_; }

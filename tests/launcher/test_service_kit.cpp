@@ -32,9 +32,11 @@ class FakeWriter final : public dds::Writer<dds::PlantTruthMsg> {
   bool wait_for_readers(int, std::chrono::milliseconds) const override { return true; }
   void on_event(dds::EventHandler) override {}
   dds::QosProfile effective_qos() const override { return {}; }
-  bool wait_for_acknowledgments(std::chrono::milliseconds) override {
+  bool wait_for_acknowledgments(std::chrono::milliseconds d) override {
     ++ack_waits;
-    return true;
+    if (!never_acked) return true;
+    std::this_thread::sleep_for(d);  // a reader that never acknowledges (gone, or stalled)
+    return false;
   }
   std::vector<std::uint64_t> written() {
     std::lock_guard lk(m);
@@ -42,6 +44,7 @@ class FakeWriter final : public dds::Writer<dds::PlantTruthMsg> {
   }
   std::atomic<int> slow_us{0};
   std::atomic<int> ack_waits{0};
+  std::atomic<bool> never_acked{false};
 
  private:
   std::mutex m;
@@ -83,6 +86,25 @@ TEST(Outbox, AFullRingHoldsThePosterBackAndLosesNothing) {
   const auto got = w.written();
   ASSERT_EQ(got.size(), 200u);
   for (std::uint64_t k = 0; k < got.size(); ++k) ASSERT_EQ(got[k], k);
+}
+
+// A stop path waiting for acknowledgments that never come ends when told to (a service's
+// on_deactivate gives up on the launcher's SIGTERM: svc::stop_signals() grew), not at its timeout
+// — so a service never outlives the launcher's term grace waiting on a reader.
+TEST(Outbox, AFlushGivesUpWhenToldAndSaysItWasNotAcknowledged) {
+  FakeWriter w;
+  w.never_acked = true;
+  svc::Outbox<dds::PlantTruthMsg> box(w, 16);
+  dds::PlantTruthMsg m;
+  box.post(m);
+  // Without a give-up, the timeout bounds it; unacknowledged is false.
+  EXPECT_FALSE(box.flush(50ms));
+  EXPECT_EQ(box.written(), 1u) << "the sample itself was written";
+  const int before = w.ack_waits.load();
+  int asked = 0;
+  // Asked after each 20 ms slice of acknowledgment waiting: the third answer is "give up".
+  EXPECT_FALSE(box.flush(std::chrono::hours(1), [&] { return ++asked >= 3; }));
+  EXPECT_EQ(w.ack_waits.load() - before, 3);
 }
 
 TEST(Realtime, TheReportSaysWhatHoldsAndRefusalsAreWarnings) {
