@@ -112,7 +112,8 @@ Schema<linkemu::FaultSpec> fault_schema() {
   s.choice("kind", &F::kind,
            {{"loss", F::Kind::Loss}, {"burst", F::Kind::Burst}, {"partition", F::Kind::Partition},
             {"kill", F::Kind::Kill}, {"hang", F::Kind::Hang}, {"restart", F::Kind::Restart}})
-      .doc("loss / burst / partition: on the wire at the target's host (nftables, namespace hosts); "
+      .doc("loss / burst / partition: realtime: on the wire at the target's host (nftables, namespace "
+           "hosts); lockstep (and sim --experiment): the link emulators drop the steps of the window; "
            "kill: SIGKILL; hang: SIGSTOP, SIGCONT after duration; restart: killed and started again.");
   s.text("target", &F::target).non_empty().doc("A service, or host:<name> of the hosts file (network kinds).");
   s.text("peer", &F::peer).doc("Network kinds: only the link to this service's (or host:<name>'s) host; \"\" = every link.");
@@ -332,10 +333,9 @@ Schema<Experiment> build_schema() {
              q == std::string::npos || r == std::string::npos ? std::string() : what.substr(q + 4, r - q - 4),
              r == std::string::npos ? what : what.substr(r + 3));
     }
-    for (std::size_t i = 0; i < e.faults.size(); ++i)
-      if (e.faults[i].network() && e.mode == Mode::Lockstep)
-        c.fail("faults[" + std::to_string(i) + "].kind", std::string(linkemu::to_string(e.faults[i].kind)),
-               "network faults act on the wire: they need mode realtime (and namespace hosts, `launch --hosts`)");
+    // Network faults in lockstep act through the link emulators on the steps of their windows
+    // (loop::lockstep_fault_windows); in realtime on the wire (the launcher refuses them there
+    // without namespace hosts).
     // The loop cannot run without these four; telemetry is optional.
     for (const char* req : {"planner", "controller", "plant", "monitor"}) {
       const ProcessSpec* p = e.process(req);

@@ -42,7 +42,17 @@ dds::ServiceStatsMsg controller_stats(const ControllerCore& c) {
 
 }  // namespace
 
+void check_in_process(const experiment::Experiment& e) {
+  for (std::size_t i = 0; i < e.faults.size(); ++i)
+    if (!e.faults[i].network())
+      throw std::invalid_argument(e.source_file + ": faults[" + std::to_string(i) + "] (" + e.faults[i].describe() +
+                                  "): a process fault has no meaning in process (this run has no processes "
+                                  "to kill, hang or restart); run it with `dcalnet launch`");
+  (void)lockstep_fault_windows(e, LinkRole::State);  // the network faults' own checks
+}
+
 LockstepSimResult run_lockstep(const experiment::Experiment& e, const LockstepSimOptions& opt) {
+  check_in_process(e);
   const auto t0 = std::chrono::steady_clock::now();
   const scenario::Scenario& s = e.scenario;
   const auto arm = std::make_shared<const model::ScaraModel>(s.arm);
@@ -70,6 +80,7 @@ LockstepSimResult run_lockstep(const experiment::Experiment& e, const LockstepSi
   mc.law = e.law;
   mc.out_dir = opt.out_dir;
   mc.thresholds = e.monitor;
+  mc.state_lost = lockstep_state_lost(e);  // as the monitor service in lockstep
   if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
   MonitorCore mon(mc);
 
@@ -77,6 +88,8 @@ LockstepSimResult run_lockstep(const experiment::Experiment& e, const LockstepSi
   // controller's twin and the plant's copy of the same link agree with this one.
   linkemu::LinkEmulator state_link(opt.state_link ? *opt.state_link : link_config(e, LinkRole::State), e.seed);
   linkemu::LinkEmulator cmd_link(opt.command_link ? *opt.command_link : link_config(e, LinkRole::Command), e.seed);
+  state_link.set_fault_windows(lockstep_fault_windows(e, LinkRole::State));
+  cmd_link.set_fault_windows(lockstep_fault_windows(e, LinkRole::Command));
   const auto step_base = linkemu::TimeBase::lockstep(period);
 
   dds::JointStateMsg st;

@@ -5,7 +5,8 @@
 //   per step k (the plant service's order, services/plant/plant_service.cpp):
 //     m = PlantCore::measure()                      → JointState k, PlantTruth k (monitor)
 //     fate of state k on the state link (LinkEmulator::decide, seeded: the same draw the
-//       controller's twin and the plant's state_fate make)
+//       controller's twin and the plant's state_fate make; the experiment's network faults
+//       drop the steps of their windows there, loop::lockstep_fault_windows)
 //       lost → ControllerCore::answer_dropped(k)    (empty command: "the state was lost")
 //       else → ControllerCore::answer(state k)      → command, ParamEstimate k (monitor)
 //     fate of the command answering k on the command link
@@ -58,8 +59,15 @@ struct LockstepSimResult {
   double wall_s = 0.0;
 };
 
-/// Runs `e` (its scenario, law, links, seed and policies) in process. Throws std::invalid_argument
-/// (bad policy) or linkemu::LinkConfigError (bad links file) before the first step.
+/// Whether `e` can run in process: its `faults:` may hold network faults only (they act through
+/// the link emulators on the steps of their windows, as in `launch --mode lockstep`); kill, hang
+/// and restart act on processes, which an in-process run has none of. Throws std::invalid_argument
+/// "<file>: faults[i] (<fault>): ..." for the first that does not fit.
+void check_in_process(const experiment::Experiment& e);
+
+/// Runs `e` (its scenario, law, links, seed, network faults and policies) in process. Throws
+/// std::invalid_argument (bad policy, a fault check_in_process refuses) or linkemu::LinkConfigError
+/// (bad links file) before the first step.
 LockstepSimResult run_lockstep(const experiment::Experiment& e, const LockstepSimOptions& opt = {});
 
 }  // namespace dcalnet::loop

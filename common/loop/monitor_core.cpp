@@ -100,7 +100,7 @@ bool StepAligner::pop_slot(AlignedRow& out, bool force) {
   const bool mine = s.seq == next_;
   const bool truth = mine && s.truth, est = mine && s.est, applied = mine && s.applied;
   // Estimate k can no longer come once a later one was seen (the controller writes in order).
-  const bool est_settled = est || (max_est_seq_ && *max_est_seq_ > next_);
+  const bool est_settled = est || (max_est_seq_ && *max_est_seq_ > next_) || (state_lost_ && state_lost_(next_));
   if (!force && !(truth && applied && est_settled)) return false;
   if (next_ >= horizon_) return false;  // no sample ever named this row (forcing stops here)
   if (!truth && !have_truth_) return false;  // nothing to build a row from
@@ -191,6 +191,7 @@ MonitorCore::MonitorCore(const MonitorConfig& cfg)
         return rc;
       }()),
       dwell_(arm_->param_count()) {
+  if (cfg.state_lost) aligner_.set_state_lost(cfg.state_lost);
   smp_.resize(arm_->dof(), arm_->param_count());
   status_.robot_id = 0;
 }

@@ -23,6 +23,7 @@
 // first occurrence is logged); restarts, failures and heartbeat gaps are logged every time.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -78,6 +79,10 @@ struct AlignerCounters {
 class StepAligner {
  public:
   StepAligner(int n, int r, const ParamVec& theta_hat0, std::size_t window = 8192);
+  /// Lockstep: whether state k never reached the controller (its emulator dropped it), so that
+  /// estimate k will not come — row k need not wait for a later estimate (a long partition
+  /// would otherwise hold rows back beyond the plant's flow-control lead).
+  void set_state_lost(std::function<bool(std::uint64_t)> lost) { state_lost_ = std::move(lost); }
 
   void add_truth(const dds::PlantTruthMsg& m);
   void add_estimate(const dds::ParamEstimateMsg& m);
@@ -109,6 +114,7 @@ class StepAligner {
   std::vector<Slot> ring_;
   std::uint64_t next_ = 0, horizon_ = 0;
   std::optional<std::uint64_t> max_est_seq_;
+  std::function<bool(std::uint64_t)> state_lost_;
   ParamVec last_theta_hat_;
   dds::PlantTruthMsg last_truth_;
   Vec last_tau_;
@@ -123,6 +129,7 @@ struct MonitorConfig {
   std::filesystem::path out_dir;  ///< "" = nothing written
   MonitorThresholds thresholds;
   std::size_t window = 8192;
+  std::function<bool(std::uint64_t)> state_lost;  ///< StepAligner::set_state_lost (lockstep)
 };
 
 class MonitorCore {

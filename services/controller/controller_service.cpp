@@ -90,6 +90,7 @@ void ControllerService::on_configure() {
     // emulator the plant uses for the delays; the raw reader delivers every sample at once.
     raw_states_ = std::move(raw);
     twin_.emplace(state_link, e_.seed);
+    twin_->set_fault_windows(lockstep_fault_windows(e_, LinkRole::State));  // the plant's windows
   } else {
     dds::ImpairedReaderOptions<dds::JointStateMsg> ro;
     ro.release_thread = delays_samples(state_link);  // else each copy is due on arrival

@@ -76,6 +76,7 @@ int run_sim(const SimArgs& a) {
                    experiment::to_string(e->mode));
     e->mode = experiment::Mode::Lockstep;
     experiment::validate(*e);
+    loop::check_in_process(*e);  // faults: network ones act through the emulators, process ones refused
     s = e->scenario;
   } else {
     s = scenario::load_scenario(a.scenario_file);

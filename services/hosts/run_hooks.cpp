@@ -5,6 +5,8 @@
 
 #include <memory>
 
+#include "loop/links.hpp"
+
 namespace dcalnet::hosts {
 
 using json = nlohmann::json;
@@ -32,21 +34,7 @@ RunFigures run_figures(const json& network, const json& summary) {
   return f;
 }
 
-linkemu::Placement local_placement(const experiment::Experiment& e) {
-  linkemu::Placement where;
-  auto procs = std::make_shared<std::vector<experiment::ProcessSpec>>(e.processes);
-  where.host_of = [procs](const std::string& svc) -> std::string {
-    for (const auto& p : *procs)
-      if (p.name == svc) return p.enabled ? (p.host == "local" ? p.name : p.host) : std::string();
-    return "";
-  };
-  where.host_exists = [procs](const std::string& h) {
-    for (const auto& p : *procs)
-      if (p.enabled && (p.host == "local" ? p.name : p.host) == h) return true;
-    return false;
-  };
-  return where;
-}
+linkemu::Placement local_placement(const experiment::Experiment& e) { return loop::experiment_placement(e); }
 
 void RunHooks::adjust(experiment::Experiment& e) {
   policy_ = e.outcome;

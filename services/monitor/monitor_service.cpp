@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "loop/links.hpp"
 #include "loop/table_transfer.hpp"
 
 namespace dcalnet::svc {
@@ -18,6 +19,9 @@ void MonitorService::on_configure() {
   mc.law = e_.law;
   mc.out_dir = out_;
   mc.thresholds = e_.monitor;
+  // Lockstep: a state the emulator dropped is never answered, so its row need not wait for a
+  // later estimate (the plant's flow control would stall behind a long partition otherwise).
+  if (e_.mode == experiment::Mode::Lockstep) mc.state_lost = lockstep_state_lost(e_);
   std::filesystem::create_directories(out_);
   core_ = std::make_unique<MonitorCore>(mc);
   auto& tele = node_.telemetry();

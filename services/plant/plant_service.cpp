@@ -49,6 +49,10 @@ void PlantService::on_configure() {
   // Lockstep: the links' per-seq fates, the same draws the controller's emulator makes.
   state_fate_.emplace(link_config(e_, LinkRole::State), e_.seed);
   cmd_fate_.emplace(cmd_link, e_.seed);
+  if (lockstep_) {  // network faults act on the steps of their windows (realtime: on the wire)
+    state_fate_->set_fault_windows(lockstep_fault_windows(e_, LinkRole::State));
+    cmd_fate_->set_fault_windows(lockstep_fault_windows(e_, LinkRole::Command));
+  }
   st_.robot_id = truth_.robot_id = applied_.robot_id = e_.robot_id;
   smp_.resize(arm_->dof(), arm_->param_count());
 
