@@ -3,6 +3,7 @@
 // (loop::run_lockstep = `dcalnet sim --experiment`); tests/faults/test_lockstep_faults_dds.cpp
 // shows the distributed lockstep run writes the same bytes. Process faults cannot run in process.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -100,8 +101,12 @@ std::uint64_t drops(const experiment::Experiment& e, const char* link, const std
 
 class LockstepFaults : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { clean_ = new SimRun(run(make(""), "no-fault")); }
-  static void TearDownTestSuite() { delete clean_; }
+  // ctest runs each test in a process of its own, in parallel: the shared run gets its own folder.
+  static void SetUpTestSuite() { clean_ = new SimRun(run(make(""), "no-fault-" + std::to_string(::getpid()))); }
+  static void TearDownTestSuite() {
+    delete clean_;
+    fs::remove_all(fs::path(DCALNET_TEST_RUNS_DIR) / "faults" / ("no-fault-" + std::to_string(::getpid())));
+  }
   static SimRun* clean_;
 };
 SimRun* LockstepFaults::clean_ = nullptr;
