@@ -8,7 +8,7 @@ target_include_directories(dcalnet_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 # DDS adapter's loaders.
 add_library(dcalnet_config_kinds STATIC config_kinds.cpp)
 target_link_libraries(dcalnet_config_kinds PUBLIC dcalnet::config
-  PRIVATE dcalnet::scenario dcalnet::experiment dcalnet::linkemu dcalnet::study dcalnet::warnings)
+  PRIVATE dcalnet::scenario dcalnet::experiment dcalnet::linkemu dcalnet::study dcalnet::hosts dcalnet::warnings)
 target_include_directories(dcalnet_config_kinds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET dcalnet_dds_api)
   target_link_libraries(dcalnet_config_kinds PRIVATE dcalnet_dds_api)

@@ -2,6 +2,7 @@
 #include "config_kinds.hpp"
 
 #include "experiment/experiment.hpp"
+#include "hosts/hosts_kind.hpp"
 #include "linkemu/link_config.hpp"
 #include "scenario/scenario.hpp"
 #include "study/sweep.hpp"
@@ -73,6 +74,7 @@ const std::vector<config::Kind>& config_kinds() {
     k.push_back(experiment_kind());
     k.push_back(linkemu::kind());
     k.push_back(study::kind());
+    k.push_back(hosts::kind());
 #if DCALNET_HAVE_DDS_KINDS
     k.push_back(dds::qos_kind());
     k.push_back(dds::transport_kind());

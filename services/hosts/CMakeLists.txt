@@ -2,10 +2,10 @@
 # per-host DDS transport profiles, wire faults (nftables in the switch namespace), ssh commands.
 # Pure POSIX + the system tools (ip, nft, ssh): no DDS, so it builds with DCALNET_BUILD_DDS=OFF.
 add_library(dcalnet_hosts STATIC hosts_file.cpp tool.cpp netns.cpp transport_profile.cpp
-  deployment.cpp wire_faults.cpp ssh.cpp fault_runner.cpp outcome.cpp security.cpp)
+  deployment.cpp wire_faults.cpp ssh.cpp fault_runner.cpp outcome.cpp security.cpp hosts_kind.cpp)
 add_library(dcalnet::hosts ALIAS dcalnet_hosts)
 target_include_directories(dcalnet_hosts PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(dcalnet_hosts PUBLIC dcalnet::linkemu nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
+target_link_libraries(dcalnet_hosts PUBLIC dcalnet::linkemu dcalnet::config nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
 dcalnet_set_warnings(dcalnet_hosts)
 
 add_executable(dcalnet_hosts_guardian guardian_main.cpp)

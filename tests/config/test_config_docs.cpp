@@ -64,7 +64,7 @@ TEST(ConfigDocs, EveryKindIsDocumentedAndEveryShippedFileIsRecognised) {
   const std::filesystem::path deploy = std::filesystem::path(DCALNET_SOURCE_DIR) / "deploy";
   const std::map<std::string, std::string> folder_kind{
       {"scenarios", "scenario"}, {"experiments", "experiment"}, {"links", "links"}, {"qos", "qos"}, {"dds", "transport"},
-      {"studies", "sweep"}};
+      {"studies", "sweep"}, {"hosts", "hosts"}};
   std::set<std::string> kinds;
   for (const auto& k : dcalnet::cli::config_kinds()) kinds.insert(k.name);
   int checked = 0;

@@ -1,11 +1,14 @@
 // Hosts files, plans, transport profiles and state records (label `unit`: no namespaces, no root).
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <unistd.h>
 
 #include <filesystem>
 #include <string>
 
 #include "hosts/hosts_file.hpp"
+#include "hosts/hosts_kind.hpp"
 #include "hosts/netns.hpp"
 #include "hosts/tool.hpp"
 #include "hosts/transport_profile.hpp"
@@ -118,6 +121,35 @@ TEST(HostsFile, BadInputNamesFileLineKeyAndValue) {
                4, "hosts.rig.address", "10.1.0.1", "used by two hosts");
   expect_error("kind: netns\nnetwork: {subnet: 10.77.0.0/24}\nhosts:\n  a: {services: [launcher]}\n  a: {services: []}\n",
                5, "hosts.a", "{services: []}", "twice");
+}
+
+// `dcalnet check FILE` knows the hosts kind and checks it with the hosts loader's messages.
+TEST(HostsFile, IsAKindOfConfigurationCheckedByItsLoader) {
+  const std::vector<dcalnet::config::Kind> kinds{dcalnet::hosts::kind()};
+  for (const char* f : {"deploy/hosts/netns-3.yaml", "deploy/hosts/example-ssh.yaml"}) {
+    const fs::path p = fs::path(DCALNET_SOURCE_DIR) / f;
+    EXPECT_EQ(dcalnet::config::pick_kind(kinds, dcalnet::config::Document::load(p)).name, "hosts") << f;
+    EXPECT_NO_THROW(kinds[0].check(p)) << f;
+  }
+  const fs::path bad = fs::path(::testing::TempDir()) / "dcalnet-bad-hosts.yaml";
+  std::ofstream(bad) << "kind: vm\nhosts: {}\n";
+  EXPECT_EQ(dcalnet::config::pick_kind(kinds, dcalnet::config::Document::load(bad)).name, "hosts") << "a bad kind value is still a hosts file";
+  std::string loader;
+  try {
+    (void)load_hosts(bad);
+  } catch (const HostsError& e) {
+    loader = e.what();
+  }
+  ASSERT_NE(loader.find(":1: kind = 'vm'"), std::string::npos) << loader;
+  try {
+    kinds[0].check(bad);
+    ADD_FAILURE() << "a bad hosts file passed the check";
+  } catch (const dcalnet::config::Error& e) {
+    EXPECT_EQ(std::string(e.what()), loader);
+  }
+  fs::remove(bad);
+  EXPECT_EQ(dcalnet::hosts::kind().score(dcalnet::config::Document::parse("name: x\nhosts: {}\n", "x.yaml")), 0)
+      << "a key no hosts file has";
 }
 
 TEST(HostsFile, PrivateAddresses) {
