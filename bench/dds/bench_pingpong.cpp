@@ -5,6 +5,8 @@
 //   bench_pingpong --pair fastdds:cyclone -n 5000 --rate 1000
 //   bench_pingpong --pair fastdds:fastdds --fast-shm     Fast DDS with its SHM transport added
 //   bench_pingpong --path waitset                        both ends take on their own thread
+//   bench_pingpong --secure PKI_DIR         each pair twice, plain then with DDS Security (PKI of
+//                                           deploy/security/make-pki.sh), and the secured/plain ratios
 //
 // The pinger (this process) spawns itself as the ponger (--role pong) with posix_spawn and reaps it
 // whatever happens. Two delivery paths, neither with a thread hand-off inside the adapter:
@@ -17,6 +19,10 @@
 // timing, it probes until a first echo returns: a Fast DDS writer's "matched" can precede the
 // remote reader's match (ENVIRONMENT.md pitfall 7), so matching alone does not prove the path.
 // Prints one "RESULT ..." line per pair and a table (medians and p99 in µs).
+// --secure: the pinger is the PKI's plant and the ponger its controller (their own vendor's
+// certificates); the pings go on dcalnet/joint_state and the echoes on dcalnet/torque_command, the
+// topics those identities may publish (the payload stays JointStateMsg: only the bench is on its
+// domain). The secured run uses domain + 1, so the two never meet.
 #include <signal.h>
 #include <spawn.h>
 #include <sys/prctl.h>
@@ -79,17 +85,48 @@ dds::QosProfile bench_qos() {
   return q;
 }
 
-std::string ping_topic(const std::string& tag) { return "dcalnet_bench/ping/" + tag; }
-std::string pong_topic(const std::string& tag) { return "dcalnet_bench/pong/" + tag; }
+/// "" = plain; else the PKI folder of a secured run.
+struct Security {
+  std::string dir;
+  bool on() const { return !dir.empty(); }
+};
+
+std::string ping_topic(const std::string& tag, const Security& sec) {
+  return sec.on() ? "dcalnet/joint_state" : "dcalnet_bench/ping/" + tag;
+}
+std::string pong_topic(const std::string& tag, const Security& sec) {
+  return sec.on() ? "dcalnet/torque_command" : "dcalnet_bench/pong/" + tag;
+}
+
+/// The participant of one end: identity `who` of the PKI on its own vendor when secured.
+std::unique_ptr<dds::Participant> participant(dds::Backend b, int domain, const dds::TransportConfig& transport,
+                                              const Security& sec, const std::string& who) {
+  dds::ParticipantConfig c;
+  c.transport = transport;
+  if (sec.on()) {
+    const std::string id = sec.dir + "/" + who + "." + std::string(dds::to_string(b));
+    c.security.identity_ca = c.security.permissions_ca = sec.dir + "/ca.pem";
+    c.security.identity_certificate = id + ".pem";
+    c.security.private_key = id + ".key.pem";
+    c.security.governance = sec.dir + "/governance.p7s";
+    c.security.permissions = sec.dir + "/permissions.p7s";
+    for (const auto* f : {&c.security.identity_ca, &c.security.identity_certificate, &c.security.private_key,
+                          &c.security.governance, &c.security.permissions})
+      if (::access(f->c_str(), R_OK) != 0)
+        throw std::invalid_argument("--secure " + sec.dir + ": " + *f + " is missing (make the PKI with "
+                                    "deploy/security/make-pki.sh " + sec.dir + ")");
+  }
+  return dds::Participant::create_with(b, domain, c);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Ponger: echo every ping until the stop ping, the parent's death or a hard timeout.
 int run_pong(dds::Backend backend, int domain, const std::string& tag, int max_seconds,
-             const dds::TransportConfig& transport, bool waitset) {
+             const dds::TransportConfig& transport, bool waitset, const Security& sec) {
   prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the pinger
-  auto p = dds::Participant::create(backend, domain, transport);
-  auto w = p->create_writer<dds::JointStateMsg>(pong_topic(tag), bench_qos());
-  auto r = p->create_reader<dds::JointStateMsg>(ping_topic(tag), bench_qos());
+  auto p = participant(backend, domain, transport, sec, "controller");
+  auto w = p->create_writer<dds::JointStateMsg>(pong_topic(tag, sec), bench_qos());
+  auto r = p->create_reader<dds::JointStateMsg>(ping_topic(tag, sec), bench_qos());
   if (waitset) {
     const auto deadline = Clock::now() + std::chrono::seconds(max_seconds);
     dds::JointStateMsg s;
@@ -190,15 +227,16 @@ void sleep_until_ns(std::int64_t t_ns) {
 // Pinger: spawns the ponger, probes, then N timed round trips at `rate_hz`.
 Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std::string& tag, int n,
                 int warmup, double rate_hz, std::chrono::milliseconds timeout,
-                const dds::TransportConfig& transport, bool waitset) {
+                const dds::TransportConfig& transport, bool waitset, const Security& sec) {
   Result res;
   res.pair = std::string(dds::to_string(ping_b)) + "->" + std::string(dds::to_string(pong_b));
   if (transport.shared_memory) res.pair += "+shm";  // no spaces: RESULT is key=value
+  if (sec.on()) res.pair += "+secure";
   res.pair += waitset ? "/waitset" : "/listener";
 
-  auto p = dds::Participant::create(ping_b, domain, transport);
-  auto w = p->create_writer<dds::JointStateMsg>(ping_topic(tag), bench_qos());
-  auto r = p->create_reader<dds::JointStateMsg>(pong_topic(tag), bench_qos());
+  auto p = participant(ping_b, domain, transport, sec, "plant");
+  auto w = p->create_writer<dds::JointStateMsg>(ping_topic(tag, sec), bench_qos());
+  auto r = p->create_reader<dds::JointStateMsg>(pong_topic(tag, sec), bench_qos());
 
   std::mutex m;
   std::condition_variable cv;
@@ -226,6 +264,7 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
                                      std::to_string(domain), "--tag", tag};
   if (transport.shared_memory) child_args.emplace_back("--fast-shm");
   if (waitset) child_args.insert(child_args.end(), {"--path", "waitset"});
+  if (sec.on()) child_args.insert(child_args.end(), {"--secure", sec.dir});
   Child child(child_args);
   // Waitset path: this thread takes the echoes itself.
   dds::JointStateMsg echo;
@@ -327,7 +366,7 @@ int main(int argc, char** argv) {
   int n = 5000, warmup = 200, domain = -1, timeout_ms = 200, max_seconds = 600;
   double rate = 1000.0;
   bool fast_shm = false;
-  std::string path = "listener";
+  std::string path = "listener", secure;
   app.add_option("--role", role, "ping (default) or pong (internal: spawned by the pinger)")
       ->check(CLI::IsMember({"ping", "pong"}));
   app.add_option("--pair", pairs,
@@ -346,14 +385,19 @@ int main(int argc, char** argv) {
   app.add_option("--path", path, "delivery path: listener (the driver's listener thread) or waitset (the "
                                  "caller's thread blocks in wait_take)")
       ->check(CLI::IsMember({"listener", "waitset"}));
+  app.add_option("--secure", secure, "PKI folder (deploy/security/make-pki.sh): each pair also with DDS Security, "
+                                     "on domain + 1, and the secured/plain ratios");
   CLI11_PARSE(app, argc, argv);
 
   try {
     if (domain < 0) domain = 100 + static_cast<int>(getpid() % 100);
     dds::TransportConfig transport;  // loopback only
     transport.shared_memory = fast_shm;  // Cyclone ignores it
+    if (!secure.empty() && domain + 1 > 230)
+      throw std::invalid_argument("--secure: the secured run's domain " + std::to_string(domain + 1) +
+                                  " is beyond the governance's 0..230");
     if (role == "pong") {
-      return run_pong(parse_backend(backend), domain, tag, max_seconds, transport, path == "waitset");
+      return run_pong(parse_backend(backend), domain, tag, max_seconds, transport, path == "waitset", {secure});
     }
 
     if (pairs.empty()) {
@@ -366,15 +410,27 @@ int main(int argc, char** argv) {
       if (colon == std::string::npos) throw std::invalid_argument("--pair wants A:B, got " + pr);
       const auto a = parse_backend(pr.substr(0, colon)), b = parse_backend(pr.substr(colon + 1));
       const std::string t = std::to_string(getpid()) + "_" + std::to_string(index++);
+      const auto print = [](const Result& res) {
+        std::printf("RESULT pair=%s samples=%d lost=%d median_us=%.1f p99_us=%.1f mean_us=%.1f "
+                    "min_us=%.1f max_us=%.1f%s%s\n",
+                    res.pair.c_str(), res.samples, res.lost, res.median_us, res.p99_us, res.mean_us,
+                    res.min_us, res.max_us, res.error.empty() ? "" : " error=",
+                    res.error.empty() ? "" : res.error.c_str());
+        std::fflush(stdout);
+      };
       Result res = run_ping(a, b, domain, t, n, warmup, rate, std::chrono::milliseconds(timeout_ms),
-                            transport, path == "waitset");
-      std::printf("RESULT pair=%s samples=%d lost=%d median_us=%.1f p99_us=%.1f mean_us=%.1f "
-                  "min_us=%.1f max_us=%.1f%s%s\n",
-                  res.pair.c_str(), res.samples, res.lost, res.median_us, res.p99_us, res.mean_us,
-                  res.min_us, res.max_us, res.error.empty() ? "" : " error=",
-                  res.error.empty() ? "" : res.error.c_str());
-      std::fflush(stdout);
+                            transport, path == "waitset", {});
+      print(res);
       results.push_back(res);
+      if (!secure.empty()) {  // the same pair at once, secured: the same machine load
+        Result sec = run_ping(a, b, domain + 1, t + "s", n, warmup, rate, std::chrono::milliseconds(timeout_ms),
+                              transport, path == "waitset", {secure});
+        print(sec);
+        std::printf("RATIO pair=%s secure/plain median=%.2f p99=%.2f\n", res.pair.c_str(),
+                    sec.median_us / res.median_us, sec.p99_us / res.p99_us);
+        std::fflush(stdout);
+        results.push_back(sec);
+      }
     }
     std::printf("\n| pair (ping->pong) | samples | lost | RTT median [us] | RTT p99 [us] |\n"
                 "| --- | --- | --- | --- | --- |\n");

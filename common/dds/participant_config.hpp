@@ -25,6 +25,17 @@ struct SecurityConfig {
     return !identity_ca.empty() || !identity_certificate.empty() || !private_key.empty() ||
            !permissions_ca.empty() || !governance.empty() || !permissions.empty();
   }
+  /// The first file that is not set although security is on ("" = all set); drivers refuse a
+  /// half-configured participant with its name rather than let the vendor fail obscurely.
+  const char* missing() const {
+    if (identity_ca.empty()) return "identity_ca";
+    if (identity_certificate.empty()) return "identity_certificate";
+    if (private_key.empty()) return "private_key";
+    if (permissions_ca.empty()) return "permissions_ca";
+    if (governance.empty()) return "governance";
+    if (permissions.empty()) return "permissions";
+    return "";
+  }
 };
 
 struct ParticipantConfig {

@@ -14,6 +14,9 @@
 #ifndef DCALNET_DEFAULT_DEPLOY_DIR
 #define DCALNET_DEFAULT_DEPLOY_DIR "deploy"
 #endif
+#ifndef DCALNET_DEFAULT_PKI_DIR
+#define DCALNET_DEFAULT_PKI_DIR "security"
+#endif
 
 namespace dcalnet::experiment {
 
@@ -100,6 +103,23 @@ Schema<OutcomePolicy> outcome_schema() {
       .doc("Periods in the plant's safe hold / all periods above this: the run is degraded (exit 4).");
   s.boolean("tracking_alarm_degrades", &O::tracking_alarm_degrades)
       .doc("The monitor's tracking alarm still raised at the end: the run is degraded (exit 4).");
+  return s;
+}
+
+Schema<SecurityPolicy> security_schema() {
+  using S = SecurityPolicy;
+  Schema<S> s("DDS Security");
+  s.boolean("control", &S::control)
+      .doc("Secure the control domain: every participant authenticated by the PKI's CA, the access "
+           "rules of deploy/security/make-pki.sh (only the plant publishes joint_state, only the "
+           "controller torque_command, ...), data and discovery encrypted.");
+  s.boolean("telemetry", &S::telemetry).doc("Secure the telemetry domain as well (needs `control: true`).");
+  s.path("dir", &S::dir).default_is("`security/` in the build tree (git-ignored)")
+      .doc("The PKI folder; made by deploy/security/make-pki.sh on first use (and again when the script changed).");
+  s.check([](const S& v, const config::Check& c) {
+    if (v.telemetry && !v.control)
+      c.fail("telemetry", "true", "needs security.control: true (the control domain is secured first)");
+  });
   return s;
 }
 
@@ -269,6 +289,7 @@ Schema<Experiment> build_schema() {
   s.sub("plant", &E::plant, plant_schema());
   s.sub("monitor", &E::monitor, monitor_schema());
   s.sub("outcome", &E::outcome, outcome_schema());
+  s.sub("security", &E::security, security_schema());
   s.list("faults", &E::faults, fault_schema())
       .doc("The fault schedule: each fault begun and ended by the launcher at its plant time, logged "
            "in launcher.json `faults` (common/linkemu/faults.hpp).");
@@ -336,6 +357,13 @@ Schema<Experiment> build_schema() {
       if (e.faults[i].network() && e.mode == Mode::Lockstep)
         c.fail("faults[" + std::to_string(i) + "].kind", std::string(linkemu::to_string(e.faults[i].kind)),
                "network faults act on the wire: they need mode realtime (and namespace hosts, `launch --hosts`)");
+    // The governance of deploy/security/make-pki.sh covers domains 0..230 (Cyclone 0.10 parses no
+    // domain id above 230 in it).
+    if (e.security.control && e.control_domain > 230)
+      c.fail("domains.control", std::to_string(e.control_domain), "a secured domain must be in [0, 230] (security.control)");
+    if (e.security.telemetry && e.telemetry_domain > 230)
+      c.fail("domains.telemetry", std::to_string(e.telemetry_domain),
+             "a secured domain must be in [0, 230] (security.telemetry)");
     // The loop cannot run without these four; telemetry is optional.
     for (const char* req : {"planner", "controller", "plant", "monitor"}) {
       const ProcessSpec* p = e.process(req);
@@ -412,6 +440,10 @@ ProcessSpec* Experiment::process(const std::string& n) {
 fs::path default_deploy_dir() {
   if (const char* env = std::getenv("DCALNET_DEPLOY_DIR"); env && *env) return fs::path(env);
   return fs::path(DCALNET_DEFAULT_DEPLOY_DIR);
+}
+
+fs::path pki_dir(const Experiment& e) {
+  return e.security.dir.empty() ? fs::path(DCALNET_DEFAULT_PKI_DIR) : e.security.dir;
 }
 
 EnvironmentDefaults environment_defaults() {

@@ -124,6 +124,18 @@ struct OutcomePolicy {
   bool tracking_alarm_degrades = true;
 };
 
+/// DDS Security (`security:`; OMG DDS-Security builtin plugins: authentication, access control,
+/// encryption). The launcher makes the PKI (deploy/security/make-pki.sh) on first use and gives
+/// every participant its own identity: each service its own, the launcher its own, the read-only
+/// tools the watcher's.
+struct SecurityPolicy {
+  bool control = false;    ///< secure the control domain
+  bool telemetry = false;  ///< secure the telemetry domain too (needs control)
+  /// The PKI folder; "" = security/ in the build tree (git-ignored; made on first use).
+  std::filesystem::path dir;
+  bool enabled() const { return control; }
+};
+
 struct Experiment {
   std::string name;
   std::string source_file;
@@ -147,6 +159,7 @@ struct Experiment {
   PlantPolicy plant;
   MonitorPolicy monitor;
   OutcomePolicy outcome;
+  SecurityPolicy security;
   /// The fault schedule (common/linkemu/faults.hpp), begun and ended by the launcher.
   std::vector<linkemu::FaultSpec> faults;
   std::vector<ProcessSpec> processes;   ///< planner, controller, plant, monitor (+ telemetry)
@@ -158,6 +171,9 @@ struct Experiment {
 
 /// $DCALNET_DEPLOY_DIR if set, else the source tree's deploy/ (compiled in).
 std::filesystem::path default_deploy_dir();
+/// The PKI folder of a secured experiment: security.dir, or security/ in the build tree
+/// (compiled in; git-ignored).
+std::filesystem::path pki_dir(const Experiment& e);
 /// An experiment with every default (the environment's included) and no scenario file.
 Experiment default_experiment();
 

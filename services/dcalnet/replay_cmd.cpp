@@ -69,6 +69,11 @@ int run(const Options& o) {
     }
   }
   const web::TapOptions t = web::resolve(o.tap);
+  // A secured domain has no identity that may publish a recording (the tools are the read-only watcher).
+  for (const auto& [dom, sec] : {std::pair{"control", &t.control_security}, std::pair{"telemetry", &t.telemetry_security}})
+    if (t.domains.count(dom) && sec->enabled())
+      throw std::invalid_argument(o.tap.experiment.string() + ": security secures the " + std::string(dom) +
+                                  " domain: replay cannot publish onto it (the tools' identity is read-only)");
   const auto transport = dds::load_transport(t.transport_file);
   std::unique_ptr<dds::Participant> control, telemetry;
   if (t.domains.count("control")) control = dds::Participant::create(t.backend, t.control_domain, transport);

@@ -24,6 +24,7 @@
 #include "dds/participant.hpp"
 #include "dds/qos.hpp"
 #include "dds/transport.hpp"
+#include "hosts/security_dds.hpp"
 #include "launcher/shm.hpp"
 #include "launcher/supervisor.hpp"
 #include "loop/links.hpp"
@@ -241,8 +242,15 @@ void Run::open_dds() {
   const auto backend = dds::backend_from_string(e_.backend);
   if (!backend) throw std::invalid_argument("unknown backend " + e_.backend);
   const dds::TransportConfig transport = dds::load_transport(e_.transport_file);
-  tele_ = dds::Participant::create(*backend, e_.telemetry_domain, transport);
-  ctrl_ = dds::Participant::create(*backend, e_.control_domain, transport);
+  // On a secured domain the launcher has an identity of its own (it alone publishes experiment_control).
+  const auto config = [&](hosts::SecuredDomain d) {
+    dds::ParticipantConfig c;
+    c.transport = transport;
+    c.security = hosts::participant_security(e_, d, "launcher", e_.backend);
+    return c;
+  };
+  tele_ = dds::Participant::create_with(*backend, e_.telemetry_domain, config(hosts::SecuredDomain::Telemetry));
+  ctrl_ = dds::Participant::create_with(*backend, e_.control_domain, config(hosts::SecuredDomain::Control));
   const auto qos = [&](const auto& topic) { return dds::load_qos_profile(e_.qos_file, std::string(topic.qos_profile)); };
   hb_reader_ = tele_->create_reader(dds::topics::heartbeat, qos(dds::topics::heartbeat));
   stats_reader_ = tele_->create_reader(dds::topics::service_stats, qos(dds::topics::service_stats));
@@ -903,6 +911,22 @@ std::string preflight(const LaunchOptions& o, const experiment::Experiment& e, c
   } catch (const std::exception& err) {
     return err.what();
   }
+  if (e.security.control) {  // the PKI (made on first use) and the vendor pairs of its handshakes
+    try {
+      const fs::path dir = experiment::pki_dir(e);
+      hosts::ensure_pki(dir, hosts::pki_script(experiment::default_deploy_dir()));
+      std::vector<std::pair<std::string, std::string>> who{{"launcher", e.backend}};
+      for (const auto& p : e.processes)
+        if (p.enabled) who.emplace_back(p.name, p.backend.empty() ? e.backend : p.backend);
+      if (o.extra_children.size() > 0) {
+        who.emplace_back("watcher", "cyclone");
+        who.emplace_back("watcher", "fastdds");
+      }
+      hosts::check_vendor_pairs(dir, who);
+    } catch (const std::exception& err) {
+      return std::string("security: ") + err.what();
+    }
+  }
   for (const auto& p : e.processes) {
     const fs::path exe = bin_dir / ("dcalnet-" + p.name);
     if (p.enabled && ::access(exe.c_str(), X_OK) != 0)
@@ -925,6 +949,8 @@ int run_launch(const LaunchOptions& o) {
     return kExitBadInput;
   }
   const fs::path out = fs::absolute(o.out.empty() ? default_out(e.name) : o.out).lexically_normal();
+  // The resolved experiment names the PKI folder: every service (and host) uses the same one.
+  if (e.security.control) e.security.dir = fs::absolute(experiment::pki_dir(e)).lexically_normal();
   fs::path bin_dir = o.bin_dir;
   if (bin_dir.empty()) {
     const char* env = std::getenv("DCALNET_BIN_DIR");

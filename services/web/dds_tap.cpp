@@ -45,8 +45,16 @@ DdsTap::DdsTap(const TapOptions& o, Handler on_sample) : o_(o) {
                    "overflow them (the recorder then reports the gaps); raise it with sysctl to record losslessly",
                    rmem_max, o_.socket_receive_buffer_bytes);
   }
-  if (o_.domains.count("control")) control_ = dds::Participant::create(o_.backend, o_.control_domain, transport);
-  if (o_.domains.count("telemetry")) telemetry_ = dds::Participant::create(o_.backend, o_.telemetry_domain, transport);
+  const auto config = [&](const dds::SecurityConfig& sec) {
+    dds::ParticipantConfig c;
+    c.transport = transport;
+    c.security = sec;
+    return c;
+  };
+  if (o_.domains.count("control"))
+    control_ = dds::Participant::create_with(o_.backend, o_.control_domain, config(o_.control_security));
+  if (o_.domains.count("telemetry"))
+    telemetry_ = dds::Participant::create_with(o_.backend, o_.telemetry_domain, config(o_.telemetry_security));
   auto shared = std::make_shared<Handler>(std::move(on_sample));
   for (const dds::TopicInfo& t : dds::all_topics()) {
     if (!o_.topics.empty() && !o_.topics.count(std::string(t.name))) continue;

@@ -32,6 +32,9 @@ struct TapOptions {
   /// The tap's own sockets' receive buffer [bytes] (0 = the vendor default); the kernel caps it at
   /// net.core.rmem_max (the tap warns when that is smaller).
   int socket_receive_buffer_bytes = 0;
+  /// DDS Security of each domain (empty = off): a secured experiment's read-only "watcher"
+  /// identity (resolve(), services/hosts/security_dds.hpp).
+  dds::SecurityConfig control_security, telemetry_security;
 };
 
 /// Where the deploy/ folder of this build is: $DCALNET_DEPLOY_DIR, else <exe>/../../deploy.

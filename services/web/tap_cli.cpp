@@ -1,6 +1,7 @@
 #include "web/tap_cli.hpp"
 
 #include "experiment/experiment.hpp"
+#include "hosts/security_dds.hpp"
 
 namespace dcalnet::web {
 
@@ -20,6 +21,7 @@ void add_tap_options(CLI::App& app, TapCli& o, bool with_domains) {
 
 TapOptions resolve(const TapCli& o) {
   TapOptions t;
+  std::optional<experiment::Experiment> secured;  ///< the experiment, when it secures a domain
   const auto deploy = default_deploy_dir();
   t.qos_file = deploy / "qos/dcalnet.yaml";
   t.transport_file = deploy / "dds/loopback.yaml";
@@ -31,6 +33,7 @@ TapOptions resolve(const TapCli& o) {
     t.qos_file = e.qos_file;
     t.transport_file = e.transport_file;
     if (const auto b = dds::backend_from_string(e.backend)) t.backend = *b;
+    if (e.security.control) secured = e;
   }
   if (o.control_domain) t.control_domain = *o.control_domain;
   if (o.telemetry_domain) t.telemetry_domain = *o.telemetry_domain;
@@ -40,6 +43,11 @@ TapOptions resolve(const TapCli& o) {
   if (!o.qos.empty()) t.qos_file = o.qos;
   if (!o.transport.empty()) t.transport_file = o.transport;
   if (!o.domains.empty()) t.domains = {o.domains.begin(), o.domains.end()};
+  if (secured) {  // the tools join a secured domain as the read-only watcher
+    const std::string vendor(dds::to_string(t.backend));
+    t.control_security = hosts::participant_security(*secured, hosts::SecuredDomain::Control, "watcher", vendor);
+    t.telemetry_security = hosts::participant_security(*secured, hosts::SecuredDomain::Telemetry, "watcher", vendor);
+  }
   return t;
 }
 

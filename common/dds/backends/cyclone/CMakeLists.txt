@@ -20,3 +20,14 @@ add_library(dcalnet_dds_cyclone STATIC cyclone_driver.cpp ${_conv})
 target_include_directories(dcalnet_dds_cyclone PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dcalnet_dds_cyclone PUBLIC dcalnet_dds_api PRIVATE dcalnet_dds_cyclone_idl CycloneDDS::ddsc)
 dcalnet_set_warnings(dcalnet_dds_cyclone)
+
+# DDS Security: Cyclone's builtin plugins are shared objects loaded by full path (Debian puts them
+# in a private folder, not on the loader's path). Found here, compiled in as that folder.
+find_library(DCALNET_CYCLONE_SECURITY_AUTH NAMES dds_security_auth
+  PATH_SUFFIXES libddsc0debian HINTS ${CycloneDDS_DIR}/../.. ${CycloneDDS_DIR}/../../..)
+if(DCALNET_CYCLONE_SECURITY_AUTH)
+  get_filename_component(_sec_dir ${DCALNET_CYCLONE_SECURITY_AUTH} DIRECTORY)
+  target_compile_definitions(dcalnet_dds_cyclone PRIVATE DCALNET_CYCLONE_SECURITY_DIR="${_sec_dir}")
+else()
+  message(WARNING "Cyclone DDS security plugins not found: secured participants on Cyclone will be refused")
+endif()

@@ -438,14 +438,46 @@ class DomainRegistry {
 };
 
 
+/// DDS Security through participant QoS properties: Cyclone's builtin plugins, loaded by full
+/// path (Debian installs them outside the loader's path; CMake found their folder at configure
+/// time), and the identity, CA, governance and permissions files as "file:" URIs.
+dds_qos_t* security_qos(const SecurityConfig& sc) {
+#ifndef DCALNET_CYCLONE_SECURITY_DIR
+  (void)sc;
+  throw std::runtime_error("Cyclone DDS driver: built without Cyclone's security plugins "
+                           "(libdds_security_auth.so was not found at configure time)");
+#else
+  dds_qos_t* q = dds_create_qos();
+  const std::string dir = DCALNET_CYCLONE_SECURITY_DIR;
+  const auto plugin = [&](const char* kind, const char* lib, const char* init, const char* fini) {
+    dds_qset_prop(q, (std::string("dds.sec.") + kind + ".library.path").c_str(), (dir + "/" + lib).c_str());
+    dds_qset_prop(q, (std::string("dds.sec.") + kind + ".library.init").c_str(), init);
+    dds_qset_prop(q, (std::string("dds.sec.") + kind + ".library.finalize").c_str(), fini);
+  };
+  plugin("auth", "libdds_security_auth.so", "init_authentication", "finalize_authentication");
+  plugin("crypto", "libdds_security_crypto.so", "init_crypto", "finalize_crypto");
+  plugin("access", "libdds_security_ac.so", "init_access_control", "finalize_access_control");
+  const auto file = [&](const char* name, const std::string& path) {
+    dds_qset_prop(q, name, ("file:" + path).c_str());
+  };
+  file("dds.sec.auth.identity_ca", sc.identity_ca);
+  file("dds.sec.auth.identity_certificate", sc.identity_certificate);
+  file("dds.sec.auth.private_key", sc.private_key);
+  file("dds.sec.access.permissions_ca", sc.permissions_ca);
+  file("dds.sec.access.governance", sc.governance);
+  file("dds.sec.access.permissions", sc.permissions);
+  return q;
+#endif
+}
+
 class CycloneParticipant final : public driver::ParticipantDriver {
  public:
   CycloneParticipant(int domain_id, const ParticipantConfig& config) : domain_id_(domain_id) {
     // Port mapping 7400 + 250·d + ... must stay below 65536 (the same on both vendors).
     if (domain_id < 0 || domain_id > 232)
       throw std::invalid_argument("Cyclone DDS: domain id " + std::to_string(domain_id) + " not in [0, 232]");
-    if (config.security.enabled())
-      throw std::invalid_argument("Cyclone DDS driver: DDS Security is not implemented yet");
+    if (config.security.enabled() && *config.security.missing())
+      throw std::invalid_argument(std::string("Cyclone DDS driver: DDS Security needs ") + config.security.missing());
     if (!config.properties.empty())
       throw std::invalid_argument("Cyclone DDS driver: participant property '" + config.properties.front().first +
                                   "' is not supported");
@@ -462,11 +494,17 @@ class CycloneParticipant final : public driver::ParticipantDriver {
       DomainRegistry::instance().acquire(domain_id, cyclone_config(transport));
       owns_domain_ref_ = true;
     }
-    pp_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+    dds_qos_t* pq = config.security.enabled() ? security_qos(config.security) : nullptr;
+    pp_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), pq, nullptr);
+    if (pq) dds_delete_qos(pq);
     if (pp_ < 0) {
       const dds_return_t rc = pp_;
       if (owns_domain_ref_) DomainRegistry::instance().release(domain_id);
-      fail("dds_create_participant(domain " + std::to_string(domain_id) + ")", rc);
+      fail("dds_create_participant(domain " + std::to_string(domain_id) + ")" +
+               (config.security.enabled() ? " with DDS Security (identity " + config.security.identity_certificate +
+                                                ": not valid, or its permissions do not grant this domain)"
+                                          : std::string()),
+           rc);
     }
   }
   ~CycloneParticipant() override {

@@ -410,8 +410,8 @@ std::unique_ptr<driver::ParticipantDriver> make_fastdds_driver(int domain_id, co
   namespace fdds = eprosima::fastdds::dds;
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const TransportConfig& t = config.transport;
-  if (config.security.enabled())
-    throw std::invalid_argument("Fast DDS driver: DDS Security is not implemented yet");
+  if (config.security.enabled() && *config.security.missing())
+    throw std::invalid_argument(std::string("Fast DDS driver: DDS Security needs ") + config.security.missing());
 
   const char* user_file = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
   const bool user = t.honour_user_config && user_file != nullptr && *user_file != '\0';
@@ -435,6 +435,22 @@ std::unique_ptr<driver::ParticipantDriver> make_fastdds_driver(int domain_id, co
     fd::configure_transport(pq, t, domain_id);
   }
   pq.name("dcalnet");
+  if (config.security.enabled()) {
+    // The builtin plugins (Fast DDS 2.9 is built with security): PKI-DH authentication, access
+    // control by signed permissions, AES-GCM-GMAC crypto.
+    const SecurityConfig& sc = config.security;
+    const auto uri = [](const std::string& path) { return "file://" + path; };
+    auto& props = pq.properties().properties();
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(sc.identity_ca));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(sc.identity_certificate));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(sc.private_key));
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(sc.permissions_ca));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(sc.governance));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(sc.permissions));
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
   for (const auto& [name, value] : config.properties) pq.properties().properties().emplace_back(name, value);
 
   if (core->shm) fd::clean_unused_shm(fd::kShmMinAgeAtStart);  // leftovers of crashed processes
@@ -442,7 +458,11 @@ std::unique_ptr<driver::ParticipantDriver> make_fastdds_driver(int domain_id, co
   core->participant = factory->create_participant(domain_id, pq);
   if (core->participant == nullptr) {
     throw std::runtime_error("Fast DDS driver: cannot create a participant on domain " +
-                             std::to_string(domain_id) + " (see Fast DDS's log)");
+                             std::to_string(domain_id) +
+                             (config.security.enabled()
+                                  ? " with DDS Security (identity " + config.security.identity_certificate +
+                                        ": not valid, or its permissions do not grant this domain)"
+                                  : std::string(" (see Fast DDS's log)")));
   }
   core->publisher = core->participant->create_publisher(
       user ? core->participant->get_default_publisher_qos() : fdds::PUBLISHER_QOS_DEFAULT);
