@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "dds/participant.hpp"
+#include "dds/qos.hpp"
 #include "dds/transport.hpp"
 
 using namespace dcalnet;
@@ -60,6 +61,15 @@ int main(int argc, char** argv) {
   q.name = "secure_peer";
   q.reliability = dds::QosProfile::Reliability::Reliable;
   q.history_depth = n + 10;
+  // The command roles use the experiments' own profile (its 5 ms deadline makes any other writer
+  // incompatible with the plant's reader): the forger looks like the controller on the wire.
+  dds::QosProfile cmd_qos = q;
+  try {
+    if (role == "pub-command" || role == "sub-command") cmd_qos = dds::load_qos_profile(DCALNET_QOS_FILE, "control_command");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "secure_peer: %s\n", e.what());
+    return 2;
+  }
   std::unique_ptr<dds::Participant> p;
   try {
     p = dds::Participant::create_with(*backend, domain, pc);
@@ -96,7 +106,7 @@ int main(int argc, char** argv) {
     if (role == "pub-command") {
       std::unique_ptr<dds::Writer<dds::TorqueCommandMsg>> w;
       try {
-        w = p->create_writer<dds::TorqueCommandMsg>("dcalnet/torque_command", q);
+        w = p->create_writer<dds::TorqueCommandMsg>("dcalnet/torque_command", cmd_qos);
       } catch (const std::exception& e) {
         std::printf("refused: writer: %s\n", e.what());
         return 4;
@@ -136,7 +146,7 @@ int main(int argc, char** argv) {
           dds::JointStateMsg m;
           loop(r, m);
         } else {
-          auto r = p->create_reader<dds::TorqueCommandMsg>("dcalnet/torque_command", q);
+          auto r = p->create_reader<dds::TorqueCommandMsg>("dcalnet/torque_command", cmd_qos);
           dds::TorqueCommandMsg m;
           loop(r, m);
         }

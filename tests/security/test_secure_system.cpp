@@ -37,14 +37,14 @@ const nlohmann::json* find_process(const nlohmann::json& launcher, const std::st
   return nullptr;
 }
 
-struct Setup {
+struct SecuredRun {
   fs::path dir, exp;
   experiment::Experiment e;
 };
 
-Setup make(const std::string& name, const std::string& backend, const std::string& extra, int domain,
+SecuredRun make(const std::string& name, const std::string& backend, const std::string& extra, int domain,
            bool secured) {
-  Setup s;
+  SecuredRun s;
   s.dir = fresh_dir(name);
   const fs::path scen = write_scenario(s.dir, "case2", kSeconds);
   std::string y = extra;
@@ -57,7 +57,7 @@ Setup make(const std::string& name, const std::string& backend, const std::strin
 }
 
 /// The in-process reference of the same file into dir/in-process.
-void in_process(const Setup& s) {
+void in_process(const SecuredRun& s) {
   loop::LockstepSimOptions o;
   o.out_dir = s.dir / "in-process";
   const auto ref = loop::run_lockstep(s.e, o);
@@ -73,7 +73,7 @@ std::string launch_diag(const Launch& l, const fs::path& run) {
 }
 
 /// Launches s.exp into dir/run; returns launcher.json.
-nlohmann::json launch(const Setup& s) {
+nlohmann::json launch(const SecuredRun& s) {
   const fs::path run = s.dir / "run";
   Launch l(s.exp, run, {"--timeout", "200", "--stall-timeout", "30"});
   const auto st = l.wait(220s);
@@ -83,11 +83,11 @@ nlohmann::json launch(const Setup& s) {
   return read_json(run / "launcher.json");
 }
 
-bool identical(const Setup& s) {
+bool identical(const SecuredRun& s) {
   return read_file(s.dir / "in-process/timeseries.csv") == read_file(s.dir / "run/timeseries.csv");
 }
 
-std::unique_ptr<test::ChildProcess> intruder(const Setup& s, const std::string& identity, double seconds) {
+std::unique_ptr<test::ChildProcess> intruder(const SecuredRun& s, const std::string& identity, double seconds) {
   return std::make_unique<test::ChildProcess>(
       std::vector<std::string>{DCALNET_SECURE_PEER, "pub-command", s.e.backend, identity,
                                std::to_string(s.e.control_domain), DCALNET_TEST_PKI_DIR, "1", std::to_string(seconds)},
@@ -106,7 +106,7 @@ class SecureLockstep : public ::testing::TestWithParam<Case> {};
 
 TEST_P(SecureLockstep, ReproducesTheInProcessRunByteForByte) {
   const Case& c = GetParam();
-  const Setup s = make(std::string("secure-lockstep-") + c.name, c.backend, c.processes, c.domain, true);
+  const SecuredRun s = make(std::string("secure-lockstep-") + c.name, c.backend, c.processes, c.domain, true);
   const KeepOnFailure keep(s.dir);
   in_process(s);
   const auto lj = launch(s);
@@ -133,7 +133,7 @@ INSTANTIATE_TEST_SUITE_P(Vendors, SecureLockstep,
                          [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
 
 /// Runs s with the two intruders on its control domain; returns the plant's final counters.
-nlohmann::json run_with_intruders(const Setup& s, bool expect_refused_monitor) {
+nlohmann::json run_with_intruders(const SecuredRun& s, bool expect_refused_monitor) {
   auto none = intruder(s, "none", 120);
   auto monitor = intruder(s, "monitor." + s.e.backend, 120);
   const auto lj = launch(s);
@@ -151,7 +151,7 @@ nlohmann::json run_with_intruders(const Setup& s, bool expect_refused_monitor) {
 }
 
 TEST(SecureLockstepIntruders, NothingForeignReachesThePlantOfASecuredRun) {
-  const Setup s = make("secure-intruders", "cyclone", "", 222, true);
+  const SecuredRun s = make("secure-intruders", "cyclone", "", 222, true);
   const KeepOnFailure keep(s.dir);
   in_process(s);
   const auto plant = run_with_intruders(s, true);
@@ -165,7 +165,7 @@ TEST(SecureLockstepIntruders, NothingForeignReachesThePlantOfASecuredRun) {
 }
 
 TEST(SecureLockstepIntruders, TheSameForgerReachesThePlantOfAnUnsecuredRun) {
-  const Setup s = make("plain-intruders", "cyclone", "", 224, false);
+  const SecuredRun s = make("plain-intruders", "cyclone", "", 224, false);
   const KeepOnFailure keep(s.dir);
   in_process(s);
   const auto plant = run_with_intruders(s, false);
@@ -175,6 +175,38 @@ TEST(SecureLockstepIntruders, TheSameForgerReachesThePlantOfAnUnsecuredRun) {
   const long rejected = plant.at("rejected").at("total").get<long>();
   EXPECT_TRUE(rejected > 0 || !identical(s)) << plant.dump();
   std::printf("[ plain run with a forger ] plant rejected %ld foreign commands\n", rejected);
+}
+
+// The pair that cannot work (Fast DDS beginning a handshake with Cyclone) is refused at start, with
+// both identities named, before any service runs — never a hang in discovery. A PKI made by hand
+// in which the Fast DDS plant's participant key is the smallest: the test PKI with that line of
+// identities.txt changed (what check_vendor_pairs reads).
+TEST(SecureLaunch, AMixedRunWhereFastDdsWouldBeginIsRefusedAtStart) {
+  SecuredRun s = make("secure-bad-pair", "cyclone", "processes: {plant: {backend: fastdds}}\n", 226, true);
+  const KeepOnFailure keep(s.dir);
+  const fs::path pki = s.dir / "pki";
+  fs::copy(DCALNET_TEST_PKI_DIR, pki, fs::copy_options::recursive);
+  std::string ids = read_file(pki / "identities.txt");
+  const auto at = ids.find("plant fastdds ");
+  ASSERT_NE(at, std::string::npos) << ids;
+  const auto eol = ids.find('\n', at);
+  ASSERT_TRUE(eol != std::string::npos && eol - at > 12) << ids;
+  ids.replace(eol - 12, 12, "000000000000");  // the line's last field: the key prefix
+  write_file(pki / "identities.txt", ids);
+  std::string y = read_file(s.exp);
+  y = std::regex_replace(y, std::regex("dir: [^}]*\\}"), "dir: " + pki.string() + "}");
+  write_file(s.exp, y);
+  const auto t0 = std::chrono::steady_clock::now();
+  Launch l(s.exp, s.dir / "run", {"--timeout", "60"});
+  const auto st = l.wait(60s);
+  ASSERT_TRUE(st) << "launch did not finish\n" << l.log_text();
+  EXPECT_EQ(st->code, 2) << st->text() << "\n" << l.log_text();
+  const std::string log = l.log_text();
+  EXPECT_NE(log.find("plant on Fast DDS"), std::string::npos) << log;
+  EXPECT_NE(log.find("on Cyclone"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(s.dir / "run/logs/plant.log")) << "no service may start";
+  // Refused in the preflight, not after a discovery timeout (30 s in these experiments).
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 20s);
 }
 
 }  // namespace
