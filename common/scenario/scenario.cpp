@@ -27,7 +27,7 @@ constexpr double kMaxAngle = 10.0;  // [rad]
 constexpr const char* kWhyAngle =
     "more than a turn and a half either way; a SCARA joint turns less than one.";
 constexpr double kMaxTime = 86'400.0;  // [s]
-constexpr const char* kWhyTime = "a day; a run is at most 1 000 000 control periods anyway.";
+constexpr const char* kWhyTime = "a day; a run is at most 4 000 000 control periods anyway.";
 constexpr double kMaxTheta = 1e4;  // [kg·m²]
 constexpr const char* kWhyTheta =
     "Θ of the arm with its payload is a few kg·m² (docs/SCENARIOS.md); 1e4 is no two-link arm.";
@@ -130,7 +130,7 @@ Schema<Scenario> controller_schema() {
 Schema<Scenario> timing_schema() {
   Schema<Scenario> s("the timing");
   s.number("duration", &Scenario::duration).unit("s").gt(0).le(kMaxTime).why(kWhyTime)
-      .doc("Run length; at most 1 000 000 control periods (the DCAL table holds a row per period).");
+      .doc("Run length; at most 4 000 000 control periods (an hour at 1 kHz and a little more).");
   s.number("control_period", &Scenario::control_period).unit("s").ge(1e-5).le(1)
       .why("no loop here runs faster than 100 kHz, and no arm is controlled at under 1 Hz.")
       .doc("Control period (zero-order hold on the torque).");
@@ -205,7 +205,7 @@ Schema<Scenario> build_schema() {
       c.fail("timing.duration", format_number(x.duration), "shorter than one control period");
     if (steps > static_cast<double>(kMaxSteps))
       c.fail("timing.duration", format_number(x.duration),
-             "more than " + std::to_string(kMaxSteps) + " control periods (the DCAL table has a row per period)");
+             "more than " + std::to_string(kMaxSteps) + " control periods (an hour at 1 kHz and a little more)");
     if (x.trajectory.move_time < x.control_period * (1 - 1e-12))
       c.fail("trajectory.move_time", format_number(x.trajectory.move_time),
              "shorter than one control period (" + format_number(x.control_period) + " s)");

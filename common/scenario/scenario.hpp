@@ -32,7 +32,9 @@ std::string to_string(FixedTheta f);  ///< "initial_true" | "final_true" | "expl
 
 inline constexpr int kScaraJoints = 2;  ///< n of the SCARA (the only arm scenarios describe so far)
 inline constexpr int kScaraParams = 3;  ///< r of the SCARA
-inline constexpr long kMaxSteps = 1'000'000;  ///< bounds the DCAL table (≈1 kB a row: ≤ 1 GB)
+/// Bounds a run: an hour at 1 kHz and a little more. The services stream the DCAL table (a bounded
+/// window); in process a step costs ~75 B of memory (400 s of case ii: 51 MB peak), so ≤ 300 MB.
+inline constexpr long kMaxSteps = 4'000'000;
 inline constexpr double kMaxRecordPeriod = 10e-3;  ///< figures need ≥ 100 rows a second
 
 struct Scenario {

@@ -328,7 +328,7 @@ TEST(Scenario, ValidateNamesTheKeyOfAnEditedScenario) {
     validate(s);
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), "edited: timing.duration = '-1': must be in (0, 86400] s: a day; a run is at most 1 000 000 control periods anyway.");
+    EXPECT_EQ(std::string(e.what()), "edited: timing.duration = '-1': must be in (0, 86400] s: a day; a run is at most 4 000 000 control periods anyway.");
   }
   s = default_scenario();
   s.duration = 2000.0;  // 2e6 periods: more than the DCAL table holds
