@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
   app.footer(std::string(kEnvironmentHelp) + "\n\n" + dcalnet::kExitCodeHelp);
   for (CLI::App* sub : app.get_subcommands({})) {
     const std::string f = sub->get_footer();
+    if (f.find(dcalnet::kExitCodeHelp) != std::string::npos) continue;  // its own table, with a "Here:" note
     sub->footer((f.empty() ? "" : f + "\n\n") + dcalnet::kExitCodeHelp);
   }
 
