@@ -4,6 +4,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <map>
+#include <memory>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -89,9 +92,29 @@ void EntityCore::report_handler_error(const char* what, const char* message) {
 
 // --- writer -----------------------------------------------------------------------------------------
 
+namespace {
+// Samples written per topic by this process (every writer, both participants); entries are never
+// removed, so a count outlives its writers (published_counts()).
+struct WriteCounts {
+  std::mutex m;
+  std::map<std::string, std::unique_ptr<std::atomic<std::uint64_t>>> by_topic;
+};
+WriteCounts& write_counts() {
+  static WriteCounts c;
+  return c;
+}
+}  // namespace
+
 WriterCore::WriterCore(driver::ParticipantDriver& p, const TypeInfo& type, const std::string& topic,
                        const QosProfile& qos)
     : EntityCore(p.backend(), type, topic) {
+  {
+    WriteCounts& c = write_counts();
+    std::lock_guard lk(c.m);
+    auto& slot = c.by_topic[topic];
+    if (!slot) slot = std::make_unique<std::atomic<std::uint64_t>>(0);
+    written_ = slot.get();
+  }
   driver_ = p.create_writer(type, topic, qos, *this);
 }
 
@@ -99,7 +122,10 @@ WriterCore::~WriterCore() { driver_.reset(); }
 
 bool WriterCore::write(const void* sample) {
   std::string why;
-  if (driver_->write(sample, why)) return true;
+  if (driver_->write(sample, why)) {
+    written_->fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
   if (write_errors_.allow())
     spdlog::error("dds[{}]: write to '{}' failed: {} ({} failures so far)", backend_name(), topic(), why,
                   write_errors_.count());
@@ -225,3 +251,16 @@ ReaderStats ReaderCore::stats() const {
 }
 
 }  // namespace dcalnet::dds::detail
+
+namespace dcalnet::dds {
+
+std::vector<std::pair<std::string, std::uint64_t>> published_counts() {
+  detail::WriteCounts& c = detail::write_counts();
+  std::lock_guard lk(c.m);
+  std::vector<std::pair<std::string, std::uint64_t>> out;
+  out.reserve(c.by_topic.size());
+  for (const auto& [topic, n] : c.by_topic) out.emplace_back(topic, n->load(std::memory_order_relaxed));
+  return out;
+}
+
+}  // namespace dcalnet::dds

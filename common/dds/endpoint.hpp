@@ -141,6 +141,7 @@ class WriterCore final : public EntityCore {
 
  private:
   RateLimit write_errors_;
+  std::atomic<std::uint64_t>* written_ = nullptr;  ///< this process's count for the topic (published_counts)
   std::unique_ptr<driver::WriterDriver> driver_;  ///< last: destroyed first, stops callbacks
 };
 

@@ -30,12 +30,15 @@
 //  - Incompatible-QoS events name the policy as in the DDS spec ("RELIABILITY", "DURABILITY", ...).
 //  - Destroy writers and readers before the participant that made them.
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "dds/endpoint.hpp"
 #include "dds/entity.hpp"
@@ -129,6 +132,11 @@ class AnyReader {
   std::string topic_;
   detail::ReaderCore core_;
 };
+
+/// Samples this process wrote per topic (every writer of every participant, successful writes,
+/// since the process started; topics sorted): a service publishes them in ServiceStats.published,
+/// so a recorder can count exactly what it missed, first and last samples included.
+std::vector<std::pair<std::string, std::uint64_t>> published_counts();
 
 class Participant {
  public:

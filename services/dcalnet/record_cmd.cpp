@@ -12,7 +12,11 @@
 //         SIGKILL loses at most that much
 // Loss accounting per topic, in the file's metadata ("dcalnet.recording") and printed on exit:
 // recorded, received / seq gaps against the writers' own sequence field (seq, counter) per
-// writer and instance, the reader's DDS SampleLost count, and samples this process dropped.
+// writer and instance, the reader's DDS SampleLost count, samples this process dropped, and —
+// from every service's latest dcalnet/service_stats `published` (what its process wrote per
+// topic) — published and missing = published − distinct received, which also counts samples lost
+// before the first or after the last one received (missing_edges) and samples a keep-last-1
+// writer overwrote before this recorder took them. Exit 4 when anything is missing.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -174,7 +178,7 @@ int run(const Options& o) {
   std::printf("%s: %llu messages\n", o.out.c_str(), static_cast<unsigned long long>(rec.written()));
   if (!o.stats_out.empty()) std::ofstream(o.stats_out) << rec.report_json().dump(2) << "\n";
   bool lost = false;
-  for (const auto& r : rec.report()) lost = lost || r.seq.missing > 0 || r.dds_sample_lost > 0 || r.queue_dropped > 0;
+  for (const auto& r : rec.report()) lost = lost || r.seq.missing > 0 || r.missing > 0 || r.dds_sample_lost > 0 || r.queue_dropped > 0;
   // Ctrl-C is how a recording normally ends: exit 0, or 4 (degraded) when samples are missing.
   if (lost) spdlog::warn("the recording is missing samples (see the table above and the file's dcalnet.recording metadata)");
   return lost ? kExitDegraded : kExitCompleted;

@@ -148,6 +148,8 @@ bool ServiceNode::publish_stats(dds::ServiceStatsMsg& s) {
   // counters lazily); a peak is at least the current value.
   s.rss_peak_kb = std::max(rss_peak_kb(), s.rss_kb);
   s.final_sample = final_stats_.load();
+  s.published.clear();
+  for (auto& [topic, n] : dds::published_counts()) s.published.push_back({std::move(topic), n});
   return stats_writer_ && stats_writer_->write(s);
 }
 

@@ -29,6 +29,7 @@ McapRecorder::McapRecorder(RecorderOptions o, std::vector<RecordTopic> topics)
     channels_.push_back(w_.add_channel(s, t.name, "json", {{"domain", t.domain}, {"qos_profile", t.qos_profile}}));
     if (t.name == "dcalnet/joint_state") joint_state_ = i;
     if (t.name == "dcalnet/torque_command") torque_command_ = i;
+    if (t.name == "dcalnet/service_stats") service_stats_ = i;
     rep_.push_back({t.name, 0, {}, 0, 0, !t.seq_field.empty()});
   }
   seq_.resize(topics_.size());
@@ -90,6 +91,7 @@ void McapRecorder::write_one(RecordSample& s) {
   }
   w_.write(channels_[s.topic], next_seq_[s.topic]++, s.receive_ns, s.source_ns, s.text);
   ++written_;
+  if (service_stats_ && s.topic == *service_stats_ && s.json.is_object()) on_service_stats(s.json);
   if (has_seq) seq_[s.topic].add(s.stream, seq);
   // derived per-step loop latency
   if (latency_channel_ && joint_state_ && s.topic == *joint_state_ && has_seq) {
@@ -105,6 +107,55 @@ void McapRecorder::write_one(RecordSample& s) {
       w_.write(latency_channel_, next_seq_.back()++, s.receive_ns, s.source_ns, latency_text_);
     }
   }
+}
+
+// Topics whose writers go on after their final ServiceStats (the Stopped heartbeat, the final
+// stats sample itself): their published count is short by design, so it is not compared.
+static bool compared_with_published(const std::string& topic) {
+  return topic != "dcalnet/heartbeat" && topic != "dcalnet/service_stats";
+}
+
+void McapRecorder::on_service_stats(const json& m) {
+  const auto pub = m.find("published");
+  if (pub == m.end() || !pub->is_array()) return;  // a service of an older build: nothing claimed
+  const std::uint64_t seq = m.value("seq", std::uint64_t{0});
+  Life& l = lives_[{m.value("service", std::string()), m.value("pid", std::int64_t{0})}];
+  if (seq < l.seq) return;  // an older sample of this process (history delivered late)
+  l.seq = seq;
+  l.final = m.value("final_sample", false);
+  l.published.clear();
+  for (const auto& e : *pub)
+    if (e.is_object() && e.contains("topic") && e["topic"].is_string() && e.contains("samples") && e["samples"].is_number_unsigned())
+      l.published[e["topic"].get<std::string>()] = e["samples"].get<std::uint64_t>();
+  lives_changed_ = true;
+}
+
+void McapRecorder::update_published() {
+  if (!lives_changed_) {
+    for (auto& r : rep_)
+      if (r.published) {
+        const std::uint64_t got = r.distinct();
+        r.missing = *r.published > got ? *r.published - got : 0;
+        const std::uint64_t gaps = r.has_seq ? r.seq.missing : 0;
+        r.missing_edges = r.missing > gaps ? r.missing - gaps : 0;
+      }
+    return;
+  }
+  lives_changed_ = false;
+  for (auto& r : rep_) {
+    if (!compared_with_published(r.name)) continue;
+    std::optional<std::uint64_t> sum;
+    bool all_final = true;
+    for (const auto& [who, l] : lives_) {
+      const auto it = l.published.find(r.name);
+      if (it == l.published.end()) continue;
+      sum = sum.value_or(0) + it->second;
+      all_final = all_final && l.final;
+    }
+    r.published = sum;
+    r.published_final = sum && all_final;
+  }
+  update_published();
 }
 
 void McapRecorder::run() {
@@ -125,6 +176,7 @@ void McapRecorder::run() {
       std::lock_guard lk(m_);
       for (std::size_t i = 0; i < seq_.size(); ++i) rep_[i].seq = seq_[i].counts();
       for (const auto& s : batch) ++rep_[s.topic].recorded;
+      update_published();
     }
     batch.clear();
     if (done) break;
@@ -160,6 +212,9 @@ json McapRecorder::report_json() const {
     if (r.has_seq)
       t.update({{"received", r.seq.received}, {"seq_gaps", r.seq.missing}, {"duplicates", r.seq.duplicates},
                 {"late", r.seq.late}, {"writers", r.seq.streams}});
+    if (r.published)
+      t.update({{"published", *r.published}, {"published_final", r.published_final}, {"missing", r.missing},
+                {"missing_edges", r.missing_edges}});
     j[r.name] = t;
   }
   return j;
@@ -168,10 +223,14 @@ json McapRecorder::report_json() const {
 std::string McapRecorder::report_text() const {
   std::string s;
   char line[256];
-  std::snprintf(line, sizeof line, "%-34s %10s %10s %10s %8s %8s\n", "topic", "recorded", "seq gaps", "dds lost", "dropped", "writers");
+  std::snprintf(line, sizeof line, "%-34s %10s %10s %10s %10s %10s %8s %8s\n", "topic", "recorded", "published", "missing",
+                "seq gaps", "dds lost", "dropped", "writers");
   s += line;
   for (const auto& r : report()) {
-    std::snprintf(line, sizeof line, "%-34s %10llu %10s %10llu %8llu %8s\n", r.name.c_str(), static_cast<unsigned long long>(r.recorded),
+    // published "-": no service reported the topic; "*" after it: not every count was final
+    const std::string pub = r.published ? std::to_string(*r.published) + (r.published_final ? "" : "*") : "-";
+    std::snprintf(line, sizeof line, "%-34s %10llu %10s %10s %10s %10llu %8llu %8s\n", r.name.c_str(),
+                  static_cast<unsigned long long>(r.recorded), pub.c_str(), r.published ? std::to_string(r.missing).c_str() : "-",
                   r.has_seq ? std::to_string(r.seq.missing).c_str() : "-", static_cast<unsigned long long>(r.dds_sample_lost),
                   static_cast<unsigned long long>(r.queue_dropped), r.has_seq ? std::to_string(r.seq.streams).c_str() : "-");
     s += line;

@@ -68,6 +68,15 @@ struct TopicReport {
   std::uint64_t dds_sample_lost = 0;
   std::uint64_t queue_dropped = 0;
   bool has_seq = false;
+  /// What the services say they wrote on the topic (the sum over every service process of its
+  /// latest ServiceStats.published count; none if no service reported the topic), whether every
+  /// one of those was the process's final count, and what that leaves missing here: published −
+  /// distinct samples received (seq gaps included), and of those, the ones no seq gap shows
+  /// (before the first or after the last sample received from a writer).
+  std::optional<std::uint64_t> published;
+  bool published_final = false;
+  std::uint64_t missing = 0, missing_edges = 0;
+  std::uint64_t distinct() const { return has_seq ? seq.received - seq.duplicates : recorded; }
 };
 
 class McapRecorder {
@@ -90,6 +99,8 @@ class McapRecorder {
  private:
   void run();
   void write_one(RecordSample& s);
+  void on_service_stats(const nlohmann::json& m);
+  void update_published();  ///< rep_[*].published/missing from lives_ (under m_)
   std::map<std::string, mcap::StringMap> final_metadata() const;
 
   RecorderOptions o_;
@@ -106,7 +117,15 @@ class McapRecorder {
   std::vector<live::SeqTracker> seq_;  ///< writer thread only, copied to rep_ under m_
   std::vector<std::pair<std::uint64_t, std::int64_t>> state_stamps_;  ///< by seq % size: recent joint_state seq, send stamp
   std::string latency_text_;  ///< the derived loop_latency message (reused)
-  std::optional<std::size_t> joint_state_, torque_command_;
+  std::optional<std::size_t> joint_state_, torque_command_, service_stats_;
+  // each service process's latest ServiceStats.published (writer thread; read under m_)
+  struct Life {
+    std::uint64_t seq = 0;
+    bool final = false;
+    std::map<std::string, std::uint64_t> published;
+  };
+  std::map<std::pair<std::string, std::int64_t>, Life> lives_;
+  bool lives_changed_ = false;
   std::atomic<std::uint64_t> written_{0};
   std::thread thread_;
 };
