@@ -15,7 +15,8 @@
 //                                  keep-last 8 per service): the service's run counters (its
 //                                  typed section), filled by the service, stamped here with pid,
 //                                  experiment_id, seq, t, rss_kb (/proc/self/statm), rss_peak_kb
-//                                  (getrusage); about every second while running (the lifecycle's
+//                                  (getrusage), published (what this process wrote per topic:
+//                                  dds::published_counts — a recorder's exact loss); about every second while running (the lifecycle's
 //                                  stats period) and once after it stopped (final_sample = true).
 //   in  dcalnet/experiment_control control domain, QoS `experiment_control` (reliable,
 //                                  transient-local, keep-last 1): a late or restarted service still

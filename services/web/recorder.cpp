@@ -30,7 +30,10 @@ McapRecorder::McapRecorder(RecorderOptions o, std::vector<RecordTopic> topics)
     if (t.name == "dcalnet/joint_state") joint_state_ = i;
     if (t.name == "dcalnet/torque_command") torque_command_ = i;
     if (t.name == "dcalnet/service_stats") service_stats_ = i;
-    rep_.push_back({t.name, 0, {}, 0, 0, !t.seq_field.empty()});
+    TopicReport r;
+    r.name = t.name;
+    r.has_seq = !t.seq_field.empty();
+    rep_.push_back(std::move(r));
   }
   seq_.resize(topics_.size());
   state_stamps_.assign(kStateStamps, {~std::uint64_t{0}, 0});

@@ -117,3 +117,57 @@ TEST(McapRecorder, WhatWasFlushedSurvivesAKill) {
   EXPECT_EQ(r.channel_messages.at(0), 200u);          // but every flushed message is there
   rec.close();
 }
+
+// The services' ServiceStats.published counts make the loss exact at the edges: the writer's
+// sequence check cannot see samples lost before the first or after the last one received. Here
+// the plant wrote 1000 joint states (its final stats say so); the recorder lost the first 5, the
+// last 5 and #500 → missing 11, of which 10 at the edges and 1 as a seq gap. adaptation_status has
+// no seq field: published 3 by the monitor, 2 received → missing 1. The plant's first stats sample
+// (not final, 400) delivered after its final one changes nothing; the heartbeat's count is not
+// compared (its Stopped beats follow the final stats). Exit 4 follows from missing > 0.
+TEST(McapRecorder, MissingAgainstThePublishedCountsIncludesTheFirstAndLastSamples) {
+  const fs::path p = tmp("edges.mcap");
+  std::vector<web::RecordTopic> t = topics();
+  t.push_back({"dcalnet/service_stats", "ServiceStatsMsg", R"({"type":"object"})", "telemetry", "status", "seq"});
+  t.push_back({"dcalnet/heartbeat", "HeartbeatMsg", R"({"type":"object"})", "telemetry", "heartbeat", "counter"});
+  web::McapRecorder rec({.out = p, .compression = mcap::Compression::None, .flush_s = 0.05, .queue_capacity = 1u << 16, .metadata = {}}, t);
+  const auto add = [&](std::size_t topic, const std::string& stream, json j) {
+    web::RecordSample r;
+    r.topic = topic;
+    r.receive_ns = r.source_ns = 1;
+    r.stream = stream;
+    r.json = std::move(j);
+    rec.add(std::move(r));
+  };
+  const auto stats = [&](const std::string& svc, std::int64_t pid, std::uint64_t seq, bool final, json published) {
+    add(3, svc, {{"service", svc}, {"pid", pid}, {"seq", seq}, {"final_sample", final}, {"published", std::move(published)}});
+  };
+  for (std::uint64_t k = 5; k < 995; ++k)
+    if (k != 500) add(0, "plant/1", {{"seq", k}});
+  for (std::uint64_t k = 0; k < 1000; ++k) add(1, "controller/1", {{"seq", k}, {"state_seq", k}});
+  add(2, "monitor", {{"t", 1.0}});
+  add(2, "monitor", {{"t", 2.0}});
+  for (std::uint64_t k = 0; k < 3; ++k) add(4, "plant", {{"service", "plant"}, {"counter", k}});
+  stats("plant", 11, 2, true, {{{"topic", "dcalnet/joint_state"}, {"samples", 1000}}, {{"topic", "dcalnet/heartbeat"}, {"samples", 9}}});
+  stats("plant", 11, 1, false, {{{"topic", "dcalnet/joint_state"}, {"samples", 400}}});
+  stats("controller", 12, 1, true, {{{"topic", "dcalnet/torque_command"}, {"samples", 1000}}});
+  stats("monitor", 13, 1, true, {{{"topic", "dcalnet/adaptation_status"}, {"samples", 3}}});
+  rec.close();
+  const auto r = rec.report();
+  ASSERT_TRUE(r[0].published);
+  EXPECT_EQ(*r[0].published, 1000u);
+  EXPECT_TRUE(r[0].published_final);
+  EXPECT_EQ(r[0].seq.missing, 1u);      // #500, between samples received
+  EXPECT_EQ(r[0].missing, 11u);         // + the first 5 and the last 5
+  EXPECT_EQ(r[0].missing_edges, 10u);
+  EXPECT_EQ(r[1].missing, 0u);          // every command received
+  ASSERT_TRUE(r[2].published);
+  EXPECT_EQ(r[2].missing, 1u);          // no seq field: published − recorded
+  EXPECT_FALSE(r[4].published);         // heartbeat: not compared
+  const auto md = mcap::read_file(p).metadata.at("dcalnet.recording");
+  EXPECT_EQ(md.at("dcalnet/joint_state.published"), "1000");
+  EXPECT_EQ(md.at("dcalnet/joint_state.missing"), "11");
+  EXPECT_EQ(md.at("dcalnet/joint_state.missing_edges"), "10");
+  EXPECT_EQ(md.at("dcalnet/adaptation_status.missing"), "1");
+  EXPECT_NE(rec.report_text().find("published"), std::string::npos);
+}

@@ -13,8 +13,10 @@
 //     heartbeat writer's GUID) equal launcher.json's last heartbeat state and backend and the run's
 //     placement (every host "local")
 //   - the Foxglove client receives messages on every channel that carried data
-//   - per-channel MCAP counts plus the sequence gaps the recorder reported equal the run's steps for
-//     the 1 kHz topics (never a silent loss), every message validates against its channel's JSON
+//   - per-channel MCAP counts plus the samples the recorder reported missing (against the services'
+//     final ServiceStats.published counts, so the first and last samples are included; seq gaps
+//     are a part of them) equal the run's steps for the 1 kHz topics (never a silent loss), every
+//     message validates against its channel's JSON
 //     Schema; with no gap reported (exit 0) the counts equal the steps. Gaps do happen on a loaded
 //     machine: the kernel drops datagrams when a socket's receive buffer overflows (UdpRcvbufErrors)
 //     and the state/command writers keep one sample of history, so the repair has nothing to resend
@@ -154,11 +156,17 @@ test("launch with watch + record: dashboard, Foxglove, MCAP, export and replay a
   const steps = summary.steps_planned;
   let gaps = 0;
   for (const topic of ["dcalnet/joint_state", "dcalnet/torque_command", "dcalnet/param_estimate", "dcalnet/plant_truth", "dcalnet/applied_torque"]) {
-    assert.strictEqual(m.indexed[topic], report[topic].recorded, `${topic}: the report counts what the file holds`);
-    assert.strictEqual(m.indexed[topic] + report[topic].seq_gaps, steps, `${topic}: recorded + reported gaps = steps`);
-    gaps += report[topic].seq_gaps;
+    const r = report[topic];
+    assert.strictEqual(m.indexed[topic], r.recorded, `${topic}: the report counts what the file holds`);
+    // the writers' own final counts (ServiceStats.published): one sample per step, every one
+    // either in the file or reported missing (the first and last samples included)
+    assert.strictEqual(r.published, steps, `${topic}: the services published one per step`);
+    assert.strictEqual(r.published_final, true, `${topic}: from the services' final stats`);
+    assert.strictEqual(m.indexed[topic] + r.missing, steps, `${topic}: recorded + reported missing = steps`);
+    assert.ok(r.missing >= r.seq_gaps, `${topic}: missing includes the seq gaps`);
+    gaps += r.missing;
   }
-  const missingAll = Object.values(report).reduce((a, r) => a + (r.seq_gaps || 0) + r.dds_sample_lost + r.queue_dropped, 0);
+  const missingAll = Object.values(report).reduce((a, r) => a + (r.seq_gaps || 0) + (r.missing || 0) + r.dds_sample_lost + r.queue_dropped, 0);
   assert.strictEqual(recCode === 0, missingAll === 0, "exit 0 exactly when nothing is missing on any topic");
   if (gaps > 0) console.log(`# recorder reported ${gaps} missing samples on the 1 kHz topics (kernel receive-buffer drops)`);
   assert.deepStrictEqual(m.stream, m.indexed);

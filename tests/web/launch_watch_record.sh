@@ -4,7 +4,8 @@
 #   - the watcher's dashboard answers /api/state while the launcher runs, and after the services
 #     stopped it still answers for --linger (every service Stopped on it);
 #   - the launcher prints both URLs, lists record and watch under "extra" in launcher.json, and the
-#     recorder exits 0 (nothing missing on any topic: recording.json);
+#     recorder exits 0 (nothing missing on any topic: recording.json, against the services' final
+#     ServiceStats.published counts, first and last samples included);
 #   - `dcalnet export` of the recording gives timeseries.csv and analysis.csv byte-identical to the
 #     run folder's (the recorder matched every step topic's writer before Start, and stopped after
 #     the services).
@@ -59,6 +60,19 @@ grep -q '"name": "record"' "$dir/run/launcher.json" || fail "launcher.json: no r
 grep -q '"name": "watch"' "$dir/run/launcher.json" || fail "launcher.json: no watch under extra"
 [ -s "$dir/run/run.mcap" ] || fail "no run.mcap in the run folder"
 [ -s "$dir/run/recording.json" ] || fail "no recording.json in the run folder"
+# exact against what the services wrote (their final ServiceStats.published): 6 s = 6000 steps,
+# one sample per step on each 1 kHz topic, none missing — the first and last included
+python3 - "$dir/run/recording.json" <<'PY' || fail "recording.json: the published counts do not account for every sample"
+import json, sys
+rep = json.load(open(sys.argv[1]))
+for t in ["dcalnet/joint_state", "dcalnet/torque_command", "dcalnet/param_estimate", "dcalnet/plant_truth", "dcalnet/applied_torque"]:
+    r = rep[t]
+    assert r.get("published") == 6000 and r.get("published_final") is True, (t, r)
+    assert r["missing"] == 0 and r["recorded"] == 6000, (t, r)
+bad = {t: r for t, r in rep.items() if r.get("missing", 0) or r.get("seq_gaps", 0)}
+assert not bad, bad
+print("recording.json: every 1 kHz topic published 6000 = recorded 6000, nothing missing on any topic")
+PY
 cat "$dir/run/logs/record.log"
 
 "$bin/dcalnet" export "$dir/run/run.mcap" --csv "$dir/export" || fail "export failed"
