@@ -128,7 +128,8 @@ void McapRecorder::on_service_stats(const json& m) {
   l.final = m.value("final_sample", false);
   l.published.clear();
   for (const auto& e : *pub)
-    if (e.is_object() && e.contains("topic") && e["topic"].is_string() && e.contains("samples") && e["samples"].is_number_unsigned())
+    if (e.is_object() && e.contains("topic") && e["topic"].is_string() && e.contains("samples") && e["samples"].is_number_integer() &&
+        e["samples"].get<std::int64_t>() >= 0)
       l.published[e["topic"].get<std::string>()] = e["samples"].get<std::uint64_t>();
   lives_changed_ = true;
 }
