@@ -5,6 +5,7 @@ add_executable(test_run
   test_analysis.cpp
   test_recorder.cpp
   test_claims.cpp
+  test_pinned_runs.cpp
   ${PROJECT_SOURCE_DIR}/tests/core/malloc_counter.cpp)
 target_link_libraries(test_run PRIVATE dcalnet::scenario dcalnet::analysis dcalnet::sim
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)

@@ -132,6 +132,30 @@ TEST(LockstepSim, LossesAreTheEmulatorsDraws) {
   EXPECT_EQ(r.network.at("controller").at("dropped"), lost_states);
 }
 
+// A study point's record pinned bit for bit (FNV-1a 64 of timeseries.csv): delay, jitter,
+// Bernoulli and burst loss through the services' cores, recorded with main@74b36fb before the
+// speed work of issue #7 §5 — the speed work must not move a bit (tests/run/test_pinned_runs.cpp
+// pins the canonical loop the same way).
+TEST(LockstepSim, ImpairedRunIsPinned) {
+  const fs::path d = fresh("pinned");
+  const auto e = make("case2", "ecal", 5.0,
+                      links(d, "state: {delay_s: 0.002, jitter: {distribution: uniform, width_s: 0.002}, "
+                               "loss: {model: bernoulli, p: 0.05}}\n"
+                               "command: {delay_s: 0.001, loss: {model: gilbert_elliott, p_gb: 0.01, p_bg: 0.19}}\n"),
+                      3);
+  loop::LockstepSimOptions lo;
+  lo.out_dir = d / "run";
+  const auto r = loop::run_lockstep(e, lo);
+  ASSERT_TRUE(r.complete) << r.stop_reason;
+  const std::string ts = slurp(d / "run/timeseries.csv");
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : ts) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  EXPECT_EQ(h, 0xa30c4748937984b5ull) << "timeseries.csv of the impaired case ii run moved";
+}
+
 // A pure function of the experiment: the same seed gives the same file, another seed another one.
 TEST(LockstepSim, SeededAndRepeatable) {
   const fs::path d = fresh("seeded");
