@@ -3,6 +3,9 @@
 // efficiency claim — a look-up plus multiply-adds versus evaluating W's nonlinear terms online.
 #include <benchmark/benchmark.h>
 
+#include <time.h>
+
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -14,6 +17,9 @@
 #include "loop/lockstep_sim.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/runner.hpp"
+#include "sim/recorder.hpp"
+#include "analysis/metrics.hpp"
+#include "analysis/sample.hpp"
 #include "model/scara_model.hpp"
 #include "plant/plant.hpp"
 #include "trajectory/trajectory.hpp"
@@ -133,6 +139,129 @@ BENCHMARK_CAPTURE(BM_Case2InProcess, sim_dcal, false, control::LawKind::DCAL)->U
 BENCHMARK_CAPTURE(BM_Case2InProcess, sim_ecal, false, control::LawKind::ECAL)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(BM_Case2InProcess, lockstep_dcal, true, control::LawKind::DCAL)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(BM_Case2InProcess, lockstep_ecal, true, control::LawKind::ECAL)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+double thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
+}
+
+/// Where a step of the 20 s case ii run (sim::run, recorder in memory) spends its time, part by
+/// part. The run is recorded once (rows, measurements, torques, samples); then each part replays
+/// its own inputs alone over the whole run — the plant's 20 000 advances, the table rows, the law's
+/// steps, the recorder's adds (+ its construction and finish), the divergence check — and is timed
+/// in thread-CPU time, best of `reps` (the least disturbed on a shared machine). "rest" = a whole
+/// sim::run minus the parts: sample filling, saturation copy, loop bookkeeping, setup.
+/// Counters: ns per step of each part; realtime_factor of the whole run (20 s / CPU time).
+void BM_Case2Parts(benchmark::State& state, control::LawKind lawk) {
+  const auto s = scenario::load_scenario(std::filesystem::path(DCALNET_SCENARIOS_DIR) / "case2.yaml");
+  const auto arm = sim::make_arm(s);
+  const auto traj = trajectory::make_trajectory(s.trajectory, 2);
+  const long steps = s.steps();
+  const double dt = s.control_period;
+  std::vector<TableRow> rows(static_cast<std::size_t>(steps));
+  std::vector<Measurement> ms(static_cast<std::size_t>(steps));
+  std::vector<Vec> taus(static_cast<std::size_t>(steps));
+  std::vector<analysis::Sample> smps(static_cast<std::size_t>(steps));
+  {
+    plant::Plant plant(arm, s.plant_config());
+    auto ctl = control::make_law(lawk, arm, s.gains);
+    TableRow row;
+    trajectory::dcal_row(*traj, *arm, dt, 0, row);
+    ctl->reset(plant.measure(), row, sim::initial_theta(s, lawk, *arm));
+    for (long k = 0; k < steps; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      trajectory::dcal_row(*traj, *arm, dt, uk, rows[uk]);
+      ms[uk] = plant.measure();
+      ctl->step(ms[uk], rows[uk], dt, taus[uk]);
+      analysis::Sample& smp = smps[uk];
+      smp.resize(2, 3);
+      smp.t = ms[uk].t;
+      smp.q = plant.q();
+      smp.qd = plant.qd();
+      smp.xd = rows[uk].xd;
+      smp.vd = rows[uk].vd;
+      smp.ad = rows[uk].ad;
+      smp.theta_hat = ctl->theta_hat();
+      smp.theta = plant.theta_true();
+      plant.saturate(taus[uk], smp.tau);
+      smp.set_errors(s.gains.lambda_p);
+      plant.advance(taus[uk], dt);
+    }
+  }
+  const int reps = static_cast<int>(state.range(0));
+  auto best_of = [&](auto&& body) {
+    double best = 1e300;
+    for (int i = 0; i < reps; ++i) {
+      const double t0 = thread_cpu_ns();
+      body();
+      best = std::min(best, thread_cpu_ns() - t0);
+    }
+    return best / static_cast<double>(steps);
+  };
+  double plant_ns = 0, row_ns = 0, law_ns = 0, rec_ns = 0, div_ns = 0, meas_ns = 0, run_ns = 0;
+  for (auto _ : state) {
+    plant_ns = best_of([&] {
+      plant::Plant p(arm, s.plant_config());
+      for (long k = 0; k < steps; ++k) p.advance(taus[static_cast<std::size_t>(k)], dt);
+      benchmark::DoNotOptimize(p.q().data());
+    });
+    meas_ns = best_of([&] {
+      plant::Plant p(arm, s.plant_config());
+      double acc = 0.0;
+      for (long k = 0; k < steps; ++k) acc += p.measure().xp[0];
+      benchmark::DoNotOptimize(acc);
+    });
+    row_ns = best_of([&] {
+      TableRow row;
+      for (long k = 0; k < steps; ++k) trajectory::dcal_row(*traj, *arm, dt, static_cast<std::size_t>(k), row);
+      benchmark::DoNotOptimize(row.Wd.data());
+    });
+    law_ns = best_of([&] {
+      auto ctl = control::make_law(lawk, arm, s.gains);
+      ctl->reset(ms[0], rows[0], sim::initial_theta(s, lawk, *arm));
+      Vec tau;
+      for (long k = 0; k < steps; ++k) {
+        const auto uk = static_cast<std::size_t>(k);
+        ctl->step(ms[uk], rows[uk], dt, tau);
+      }
+      benchmark::DoNotOptimize(tau.data());
+    });
+    rec_ns = best_of([&] {
+      sim::RecorderConfig rc;
+      rc.law = std::string(control::to_string(lawk));
+      rc.scenario = s;
+      rc.arm = arm;
+      sim::Recorder rec(rc);
+      for (long k = 0; k < steps; ++k) {
+        const auto uk = static_cast<std::size_t>(k);
+        rec.add(smps[uk], &rows[uk].Wd);
+      }
+      benchmark::DoNotOptimize(rec.finish(nlohmann::json::object(), true));
+    });
+    div_ns = best_of([&] {
+      analysis::DivergenceBound b;
+      int bad = 0;
+      for (long k = 0; k < steps; ++k) bad += analysis::divergence_reason(smps[static_cast<std::size_t>(k)], b) != nullptr;
+      benchmark::DoNotOptimize(bad);
+    });
+    run_ns = best_of([&] {
+      auto r = sim::run(s, lawk);
+      benchmark::DoNotOptimize(r.steps_done);
+    });
+  }
+  state.counters["plant_ns"] = plant_ns;
+  state.counters["measure_ns"] = meas_ns;
+  state.counters["row_ns"] = row_ns;
+  state.counters["law_ns"] = law_ns;
+  state.counters["recorder_ns"] = rec_ns;
+  state.counters["diverge_ns"] = div_ns;
+  state.counters["rest_ns"] = run_ns - plant_ns - meas_ns - row_ns - law_ns - rec_ns - div_ns;
+  state.counters["run_ns"] = run_ns;
+  state.counters["realtime_factor"] = s.duration * 1e9 / (run_ns * static_cast<double>(steps));
+}
+BENCHMARK_CAPTURE(BM_Case2Parts, dcal, control::LawKind::DCAL)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Case2Parts, ecal, control::LawKind::ECAL)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

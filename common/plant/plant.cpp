@@ -3,6 +3,7 @@
 #include <math.h>  // sincos (glibc): the values of sin and cos, one call
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -52,6 +53,23 @@ Plant::Plant(std::shared_ptr<const model::ArmModel> arm, PlantConfig cfg)
     if (!(cfg_.torque_limit[i] > 0.0) || !std::isfinite(cfg_.torque_limit[i]))
       bad("torque_limit[" + std::to_string(i) + "] = " + std::to_string(cfg_.torque_limit[i]) +
           " (must be > 0)");
+  if (scara_) {
+    // ScaraModel::theta: th = I1 + I2 + (0.25 m1 + m2) l1² + 0.25 m2 l2² + m_L (l1² + l2²), … —
+    // evaluated left to right, so base + m_L·pay is the same double for every m_L.
+    const model::ScaraParams& sp = scara_->params();
+    const double l1s = sp.l1 * sp.l1, l2s = sp.l2 * sp.l2, l12 = sp.l1 * sp.l2;
+    base0_ = sp.I1 + sp.I2 + (0.25 * sp.m1 + sp.m2) * l1s + 0.25 * sp.m2 * l2s;
+    base1_ = sp.I2 + 0.25 * sp.m2 * l2s;
+    base2_ = 0.5 * sp.m2 * l12;
+    pay0_ = l1s + l2s;
+    pay1_ = l2s;
+    pay2_ = l12;
+    const model::FrictionParams& fr = arm_->friction();
+    visc0_ = fr.viscous[0];
+    visc1_ = fr.viscous[1];
+    coul0_ = fr.coulomb[0];
+    coul1_ = fr.coulomb[1];
+  }
   q_ = cfg_.q0;
   qd_ = cfg_.qd0;
   applied_.setZero(n_);
@@ -203,6 +221,7 @@ void Plant::classify(double t, const Vec& tau) {
 }
 
 void Plant::rk4(const Vec& tau, double h) {
+  if (scara_) return rk4_scara(tau, h);
   const double h2 = 0.5 * h;
   // Classic RK4 with the stick/slip mode frozen over the step. Stuck joints have q̇ = q̈ = 0 in
   // every stage, so they stay exactly where they are.
@@ -222,6 +241,88 @@ void Plant::rk4(const Vec& tau, double h) {
   accel(t_ + h, qs_, qds_, tau, k4v_);
   q1_ = q_ + (h / 6.0) * (k1q_ + 2.0 * k2q_ + 2.0 * k3q_ + k4q_);
   qd1_ = qd_ + (h / 6.0) * (k1v_ + 2.0 * k2v_ + 2.0 * k3v_ + k4v_);
+}
+
+Plant::Stage Plant::stage_at(double t) const {
+  Stage st;
+  st.t = t;
+  const double m = cfg_.payload.at(t);
+  st.th0 = base0_ + m * pay0_;
+  st.th1 = base1_ + m * pay1_;
+  st.th2 = base2_ + m * pay2_;
+  st.dq = cfg_.disturbances.d_q.at(t);
+  st.valid = true;
+  return st;
+}
+
+void Plant::accel2(const Stage& st, double q1, double qd0, double qd1, double tau0, double tau1,
+                   double& qdd0, double& qdd1) {
+  // dynamics() and accel()'s SCARA branch term for term. A stuck joint 2 keeps q2 exactly, so
+  // the last sincos is reused when its argument has the same bits.
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(q1);
+  if (!trig_valid_ || bits != trig_arg_) {
+    ::sincos(q1, &trig_s_, &trig_c_);
+    trig_arg_ = bits;
+    trig_valid_ = true;
+  }
+  const double s2 = trig_s_, c2 = trig_c_;
+  const double m00 = st.th0 + 2.0 * st.th2 * c2;
+  const double m01 = st.th1 + st.th2 * c2;
+  const double m11 = st.th1;
+  const double a = st.th2 * s2;
+  const double v0 = -a * (qd0 * qd1 + qd1 * qd0 + qd1 * qd1);
+  const double v1 = a * qd0 * qd0;
+  const bool f0 = !stuck_[0], f1 = !stuck_[1];
+  qdd0 = 0.0;
+  qdd1 = 0.0;
+  if (f0 && f1) {
+    const double r0 = tau0 + st.dq - v0 - visc0_ * qd0 - coul0_ * dir_[0];
+    const double r1 = tau1 + st.dq - v1 - visc1_ * qd1 - coul1_ * dir_[1];
+    const double l00 = std::sqrt(m00);
+    const double l10 = m01 / l00;
+    const double l11 = std::sqrt(m11 - l10 * l10);
+    const double y0 = r0 / l00;
+    const double y1 = (r1 - l10 * y0) / l11;
+    const double x1 = y1 / l11;
+    qdd1 = x1;
+    qdd0 = (y0 - l10 * x1) / l00;
+  } else if (f0) {
+    const double r0 = tau0 + st.dq - v0 - visc0_ * qd0 - coul0_ * dir_[0];
+    const double l00 = std::sqrt(m00);
+    qdd0 = (r0 / l00) / l00;
+  } else if (f1) {
+    const double r1 = tau1 + st.dq - v1 - visc1_ * qd1 - coul1_ * dir_[1];
+    const double l00 = std::sqrt(m11);
+    qdd1 = (r1 / l00) / l00;
+  }
+}
+
+void Plant::rk4_scara(const Vec& tau, double h) {
+  // rk4() element by element, in its order: k1 at t, k2 and k3 at t + h/2, k4 at t + h.
+  const double h2 = 0.5 * h;
+  const double t0 = t_;
+  const Stage a = end_.valid && end_.t == t0 ? end_ : stage_at(t0);
+  const Stage b = stage_at(t0 + h2);
+  const Stage c = stage_at(t0 + h);
+  end_ = c;
+  const double tau0 = tau[0], tau1 = tau[1];
+  const double q0 = q_[0], q1 = q_[1], v0 = qd_[0], v1 = qd_[1];
+  double k1v0, k1v1, k2v0, k2v1, k3v0, k3v1, k4v0, k4v1;
+  const double k1q0 = v0, k1q1 = v1;
+  accel2(a, q1, v0, v1, tau0, tau1, k1v0, k1v1);
+  const double k2q0 = v0 + h2 * k1v0, k2q1 = v1 + h2 * k1v1;
+  accel2(b, q1 + h2 * k1q1, k2q0, k2q1, tau0, tau1, k2v0, k2v1);
+  const double k3q0 = v0 + h2 * k2v0, k3q1 = v1 + h2 * k2v1;
+  accel2(b, q1 + h2 * k2q1, k3q0, k3q1, tau0, tau1, k3v0, k3v1);
+  const double k4q0 = v0 + h * k3v0, k4q1 = v1 + h * k3v1;
+  accel2(c, q1 + h * k3q1, k4q0, k4q1, tau0, tau1, k4v0, k4v1);
+  const double h6 = h / 6.0;
+  q1_.resize(2);
+  qd1_.resize(2);
+  q1_[0] = q0 + h6 * (k1q0 + 2.0 * k2q0 + 2.0 * k3q0 + k4q0);
+  q1_[1] = q1 + h6 * (k1q1 + 2.0 * k2q1 + 2.0 * k3q1 + k4q1);
+  qd1_[0] = v0 + h6 * (k1v0 + 2.0 * k2v0 + 2.0 * k3v0 + k4v0);
+  qd1_[1] = v1 + h6 * (k1v1 + 2.0 * k2v1 + 2.0 * k3v1 + k4v1);
 }
 
 void Plant::substep(const Vec& tau, double h) {

@@ -109,6 +109,16 @@ class Plant {
   void classify(double t, const Vec& tau);
   /// One RK4 step of length h from (t_, q_, qd_) in the current mode, into (q1_, qd1_).
   void rk4(const Vec& tau, double h);
+  /// The SCARA's RK4 step in scalars (rk4's operations in rk4's order, bit for bit): Θ(t) and
+  /// d_q(t) once per stage time, one sincos per stage, the 2×2 LLT written out.
+  struct Stage {
+    double t = 0.0, th0 = 0.0, th1 = 0.0, th2 = 0.0, dq = 0.0;
+    bool valid = false;
+  };
+  Stage stage_at(double t) const;
+  void accel2(const Stage& st, double q1, double qd0, double qd1, double tau0, double tau1,
+              double& qdd0, double& qdd1);
+  void rk4_scara(const Vec& tau, double h);
   void substep(const Vec& tau, double h);
 
   std::shared_ptr<const model::ArmModel> arm_;
@@ -120,6 +130,14 @@ class Plant {
     bool valid = false;
   };
   std::array<Cached, 4> theta_cache_{};
+  /// The SCARA's constants: Θ(m_L) = base + m_L·(l1² + l2², l2², l1 l2) (ScaraModel::theta's
+  /// left-to-right sums, split after the payload-free part), the friction coefficients.
+  double base0_ = 0.0, base1_ = 0.0, base2_ = 0.0, pay0_ = 0.0, pay1_ = 0.0, pay2_ = 0.0;
+  double visc0_ = 0.0, visc1_ = 0.0, coul0_ = 0.0, coul1_ = 0.0;
+  Stage end_;  ///< the last RK4 step's end time (the next step's start)
+  std::uint64_t trig_arg_ = 0;  ///< bits of the last sincos argument (+ its values)
+  double trig_s_ = 0.0, trig_c_ = 0.0;
+  bool trig_valid_ = false;
   std::size_t theta_next_ = 0;
   int n_ = 0;
   double t_ = 0.0;
