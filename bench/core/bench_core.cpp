@@ -20,6 +20,7 @@
 #include "sim/recorder.hpp"
 #include "analysis/metrics.hpp"
 #include "analysis/sample.hpp"
+#include "analysis/excitation.hpp"
 #include "model/scara_model.hpp"
 #include "plant/plant.hpp"
 #include "trajectory/trajectory.hpp"
@@ -140,6 +141,44 @@ BENCHMARK_CAPTURE(BM_Case2InProcess, sim_ecal, false, control::LawKind::ECAL)->U
 BENCHMARK_CAPTURE(BM_Case2InProcess, lockstep_dcal, true, control::LawKind::DCAL)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK_CAPTURE(BM_Case2InProcess, lockstep_ecal, true, control::LawKind::ECAL)->Unit(benchmark::kMillisecond)->Iterations(5);
 
+/// λ_min of the PE window's 3×3 Gram matrix (the recorder asks for it at every trace point).
+void BM_PeIndex(benchmark::State& state) {
+  const Fixture& f = fixture();
+  analysis::PersistentExcitation pe(2, 3, 4.0, 1e-3);
+  for (const TableRow& r : f.table.rows) pe.add(r.Wd);
+  for (auto _ : state) benchmark::DoNotOptimize(pe.index());
+}
+BENCHMARK(BM_PeIndex);
+
+/// One Recorder::add of a case ii sample (metrics, Lyapunov values, PE window, drift), in memory.
+void BM_RecorderAdd(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const auto s = scenario::load_scenario(std::filesystem::path(DCALNET_SCENARIOS_DIR) / "case2.yaml");
+  sim::RecorderConfig rc;
+  rc.law = "dcal";
+  rc.scenario = s;
+  rc.arm = f.arm;
+  rc.keep_trace = false;
+  sim::Recorder rec(rc);
+  analysis::Sample smp;
+  smp.resize(2, 3);
+  smp.theta = f.arm->theta(0.0);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const TableRow& r = f.table.rows[k];
+    smp.t = r.t;
+    smp.q = f.meas[k].xp;
+    smp.qd = f.meas[k].xv;
+    smp.xd = r.xd;
+    smp.vd = r.vd;
+    smp.ad = r.ad;
+    smp.set_errors(5.0);
+    rec.add(smp, &r.Wd);
+    if (++k == f.table.rows.size()) k = 0;
+  }
+}
+BENCHMARK(BM_RecorderAdd);
+
 double thread_cpu_ns() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -199,7 +238,7 @@ void BM_Case2Parts(benchmark::State& state, control::LawKind lawk) {
     }
     return best / static_cast<double>(steps);
   };
-  double plant_ns = 0, row_ns = 0, law_ns = 0, rec_ns = 0, div_ns = 0, meas_ns = 0, run_ns = 0;
+  double rec_setup_ns = 0, plant_ns = 0, row_ns = 0, law_ns = 0, rec_ns = 0, div_ns = 0, meas_ns = 0, run_ns = 0;
   for (auto _ : state) {
     plant_ns = best_of([&] {
       plant::Plant p(arm, s.plant_config());
@@ -239,6 +278,14 @@ void BM_Case2Parts(benchmark::State& state, control::LawKind lawk) {
       }
       benchmark::DoNotOptimize(rec.finish(nlohmann::json::object(), true));
     });
+    rec_setup_ns = best_of([&] {
+      sim::RecorderConfig rc;
+      rc.law = std::string(control::to_string(lawk));
+      rc.scenario = s;
+      rc.arm = arm;
+      sim::Recorder rec(rc);
+      benchmark::DoNotOptimize(rec.finish(nlohmann::json::object(), true));
+    });
     div_ns = best_of([&] {
       analysis::DivergenceBound b;
       int bad = 0;
@@ -254,7 +301,8 @@ void BM_Case2Parts(benchmark::State& state, control::LawKind lawk) {
   state.counters["measure_ns"] = meas_ns;
   state.counters["row_ns"] = row_ns;
   state.counters["law_ns"] = law_ns;
-  state.counters["recorder_ns"] = rec_ns;
+  state.counters["recorder_ns"] = rec_ns;  // of which setup (construction + finish):
+  state.counters["rec_setup_ns"] = rec_setup_ns;
   state.counters["diverge_ns"] = div_ns;
   state.counters["rest_ns"] = run_ns - plant_ns - meas_ns - row_ns - law_ns - rec_ns - div_ns;
   state.counters["run_ns"] = run_ns;
