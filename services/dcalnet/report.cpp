@@ -7,6 +7,7 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "analysis/lyapunov.hpp"
@@ -451,6 +452,87 @@ void theorem_4(const Study& st, std::vector<Claim>& out) {
                                   g3(t0), g3(t1), 100 * kTol)});
 }
 
+void corollary_1(const Study& st, std::vector<Claim>& out) {
+  // Corollary 1 (34)–(44): the fixed-parameter loop with exact compensation is L_p stable from the
+  // input w_d of (21) to e_v and to e: ‖e_v‖_p ≤ α1‖w_d‖_p + α2, ‖e‖_p ≤ β1‖w_d‖_p + β2. The run:
+  // ECCL, true constant Θ, no Coulomb friction (Theorem 1's premises), a known input torque
+  // disturbance d_q(t) on every joint as w_d (the plant adds it to τ), e(0) = 0 unless the scenario
+  // says otherwise. Norms over the run [0, T]: ‖w_d‖_p from d_q at every control period; ‖e_v‖_2,
+  // ‖e‖_2 from the recorder's 1 kHz sums (RMS × √T); ‖·‖_∞ ≤ √Σ max_i² (the per-joint maxima, an
+  // upper estimate of max |e_v(t)|); ‖·‖_1 from the 10 ms trace.
+  const auto* C = st.find("corollary1/eccl");
+  if (!C) return;
+  const RunResult& r = C->result;
+  const auto& sc = C->scenario;
+  if (r.trace.empty() || r.steps_done < 2) return;
+  const double dt = sc.control_period;
+  const double T = static_cast<double>(r.steps_done) * dt;
+  const int n = static_cast<int>(r.metrics.rms_ev.size());
+  const double g = r.gamma, lm = r.inertia.lambda_m, sp = sc.gains.sigma_p;
+  const double V0 = r.trace.front().v.v24;
+  // ‖w_d‖_p: |w_d(t)| = √n |d_q(t)| (the same d_q on every joint).
+  const plant::Sinusoid dq = sc.disturbances.d_q;
+  double w1 = 0.0, w2 = 0.0, winf = 0.0;
+  for (long k = 0; k < r.steps_done; ++k) {
+    const double w = std::sqrt(static_cast<double>(n)) * std::abs(dq.at(static_cast<double>(k) * dt));
+    w1 += w * dt;
+    w2 += w * w * dt;
+    winf = std::max(winf, w);
+  }
+  w2 = std::sqrt(w2);
+  // The run's norms.
+  const double count = static_cast<double>(r.metrics.samples);
+  const double ev2 = std::sqrt(r.metrics.rms_ev.squaredNorm() * count * dt);
+  const double e2 = std::sqrt(r.metrics.rms_e.squaredNorm() * count * dt);
+  const double evinf = r.metrics.max_abs_ev.norm(), einf = r.metrics.max_abs_e.norm();
+  double ev1 = 0.0, e1 = 0.0;
+  for (std::size_t i = 0; i < r.trace.size(); ++i) {
+    const double t0 = r.trace[i].t;
+    const double t1 = i + 1 < r.trace.size() ? r.trace[i + 1].t : T;
+    ev1 += r.trace[i].ev_norm * (t1 - t0);
+    e1 += r.trace[i].e_norm * (t1 - t0);
+  }
+  // The constants, derived with |e_v| ≤ √(2V/λ_m) and |e| ≤ √(2V/σ_p) (V (24) ≥ ½λ_m|e_v|² + ½σ_p|e|²):
+  //   α1 = 2/(γλ_m), β1 = 2/(γ√(σ_p λ_m)), α2 = √(2/λ_m) c_p V(0)^½, β2 = √(2/σ_p) c_p V(0)^½,
+  //   c_p = ‖e^{−γt/2}‖_p = (2/(pγ))^{1/p} (1 for p = ∞). The paper's (43)–(44) print α1 = 1/(γλ_m),
+  // β1 = 1/(γ√σ_p λ_m): (32)–(33) and (36) drop the √2 of these two inequalities.
+  const double a1 = 2.0 / (g * lm), b1 = 2.0 / (g * std::sqrt(sp * lm));
+  auto cp = [&](double p) { return std::isinf(p) ? 1.0 : std::pow(2.0 / (p * g), 1.0 / p); };
+  const double sqV0 = std::sqrt(std::max(0.0, V0));
+  struct Row {
+    const char* p;
+    double pv, w, ev, e;
+  };
+  const Row rows[] = {{"1", 1.0, w1, ev1, e1}, {"2", 2.0, w2, ev2, e2},
+                      {"∞", std::numeric_limits<double>::infinity(), winf, evinf, einf}};
+  bool ok = winf > 0.0;
+  bool paper_ok = true;
+  std::string ev = fmt::format(
+      "ECCL, true constant Θ, no Coulomb friction, V(0) = {}, input disturbance w_d = d_q = {} sin(2π·{} t) "
+      "N·m on each joint, T = {} s; γ = min(σ_v/λ_M, λ_p) = {} /s, λ_m = {}. Constants (derived; the "
+      "paper's (43)–(44) drop a factor 2): α1 = 2/(γλ_m) = {} , β1 = 2/(γ√(σ_pλ_m)) = {} (paper: {}, {}).",
+      g3(V0), g3(dq.amplitude), g3(dq.frequency_hz), g3(T), g3(g), g3(lm), g3(a1), g3(b1),
+      g3(0.5 * a1), g3(0.5 * b1));
+  for (const Row& x : rows) {
+    const double a2 = std::sqrt(2.0 / lm) * cp(x.pv) * sqV0, b2 = std::sqrt(2.0 / sp) * cp(x.pv) * sqV0;
+    const double bev = a1 * x.w + a2, be = b1 * x.w + b2;
+    const bool row_ok = x.ev <= bev && x.e <= be;
+    ok = ok && row_ok;
+    paper_ok = paper_ok && x.ev <= 0.5 * a1 * x.w + a2 && x.e <= 0.5 * b1 * x.w + b2;
+    ev += fmt::format(" p = {}: ‖w_d‖ = {}, ‖e_v‖ = {} ≤ α1‖w_d‖ + α2 = {}: {}; ‖e‖ = {} ≤ β1‖w_d‖ + β2 = {}: {}; "
+                      "measured gains ‖e_v‖/‖w_d‖ = {} (α1 = {}), ‖e‖/‖w_d‖ = {} (β1 = {}).",
+                      x.p, g3(x.w), g3(x.ev), g3(bev), x.ev <= bev ? "yes" : "NO", g3(x.e), g3(be),
+                      x.e <= be ? "yes" : "NO", g3(x.w > 0 ? x.ev / x.w : 0.0), g3(a1),
+                      g3(x.w > 0 ? x.e / x.w : 0.0), g3(b1));
+  }
+  ev += fmt::format(" With the paper's printed constants the bound {}.", paper_ok ? "holds too" : "fails");
+  ev += " The sampled-data error of the 1 kHz zero-order hold is an input the bound does not count.";
+  out.push_back({"Corollary 1",
+                 "the fixed-parameter loop is L_p stable from the disturbance w_d to e_v and e (34)–(35), "
+                 "p = 1, 2, ∞, with the constants (43)–(44)",
+                 verdict(ok), ev});
+}
+
 void appendix_a(const Study& st, std::vector<Claim>& out) {
   const auto* D1 = st.find("case1-long/dcal");
   if (!D1) D1 = st.find("case1/dcal");
@@ -554,6 +636,7 @@ std::vector<Claim> evaluate_claims(const Study& s) {
   velocity_errors(s, out);
   case_iii(s, out);
   theorem_1(s, out);
+  corollary_1(s, out);
   theorem_3(s, out);
   theorem_4(s, out);
   appendix_a(s, out);

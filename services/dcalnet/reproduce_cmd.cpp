@@ -234,6 +234,16 @@ int run_reproduce(const ReproduceArgs& a) {
     ts.arm.c_cm1 = real.c_cm1;
     ts.arm.c_cm2 = real.c_cm2;
     add("theorem1-stiction", ts, LawKind::ECCL, true);
+    // Corollary 1: Theorem 1's loop driven by case ii's input torque disturbance d_q (w_d of (21)),
+    // from e(0) = 0, over case ii's horizon: the measured L_p gains from w_d to e_v and e.
+    auto cs = th;
+    cs.name = "corollary1";
+    cs.disturbances.d_q = cases[1].disturbances.d_q;
+    cs.q0.setZero(2);
+    cs.qd0.setZero(2);
+    cs.duration = cases[1].duration;
+    scenario::validate(cs);
+    add("corollary1", cs, LawKind::ECCL, false);
   } else {
     spdlog::warn("{} not found: no Theorem 1 run", th_file.string());
   }

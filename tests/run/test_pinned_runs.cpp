@@ -3,7 +3,7 @@
 // analysis.csv (errors, Lyapunov values, PE index) of cases i–iii under every law (and two direct-drive variants, whose torque saturates). A change of the
 // plant's, the laws' or the recorder's arithmetic that moves any bit of any row fails here; a
 // deliberate correction updates the table below with the size of the difference stated in the
-// commit (docs/ARCHITECTURE.md, "Speed").
+// commit (bench/core/bench_core.cpp, BM_Case2Parts, measures the speed).
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -42,6 +42,22 @@ const Study& base() {
       e.result = sim::run(e.scenario, e.law);
       s.entries.push_back(std::move(e));
     }
+    // Corollary 1's run as reproduce makes it: Theorem 1's loop, case ii's input disturbance d_q,
+    // e(0) = 0 (8 s here: two move/dwell periods).
+    {
+      StudyEntry e;
+      e.group = "corollary1";
+      e.law = control::LawKind::ECCL;
+      e.key = "corollary1/eccl";
+      e.scenario = scenario::load_scenario(kDir / "theorem1.yaml");
+      e.scenario.name = "corollary1";
+      e.scenario.disturbances.d_q = scenario::load_scenario(kDir / "case2.yaml").disturbances.d_q;
+      e.scenario.q0.setZero(2);
+      e.scenario.qd0.setZero(2);
+      e.scenario.duration = 8.0;
+      e.result = sim::run(e.scenario, e.law);
+      s.entries.push_back(std::move(e));
+    }
     for (auto law : {control::LawKind::ECAL, control::LawKind::DCAL}) {
       StudyEntry e;
       e.group = "case1-long";
@@ -177,6 +193,38 @@ TEST(Claims, Theorem1HoldsAndCanFail) {
   const auto cs1 = evaluate_claims(s);
   const auto* c = find(cs1, "decays at least as e^{−γt}");
   EXPECT_EQ(c->verdict, "does not hold") << c->evidence;
+}
+
+TEST(Claims, Corollary1GainHoldsAndCanFail) {
+  Study s = base();
+  const auto cs0 = evaluate_claims(s);
+  const auto* ok = find(cs0, "L_p stable from the disturbance w_d");
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->verdict, "holds") << ok->evidence;
+  EXPECT_NE(ok->evidence.find("measured gains"), std::string::npos) << ok->evidence;
+  // A run whose errors are 1e4 times larger for the same w_d: the measured gains (≈ 1e-3 of α1 and
+  // β1 on this run, see the evidence) then exceed the constants (43)–(44), for every p.
+  auto& r = entry(s, "corollary1/eccl").result;
+  const double k = 1e4;
+  r.metrics.rms_ev *= k;
+  r.metrics.max_abs_ev *= k;
+  r.metrics.rms_e *= k;
+  r.metrics.max_abs_e *= k;
+  for (auto& p : r.trace) {
+    p.ev_norm *= k;
+    p.e_norm *= k;
+  }
+  const auto cs1 = evaluate_claims(s);
+  const auto* c = find(cs1, "L_p stable from the disturbance w_d");
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->verdict, "does not hold") << c->evidence;
+  // No disturbance at all: nothing to measure a gain against, no verdict of "holds".
+  Study s2 = base();
+  entry(s2, "corollary1/eccl").scenario.disturbances.d_q.amplitude = 0.0;
+  const auto cs2 = evaluate_claims(s2);
+  const auto* c2 = find(cs2, "L_p stable from the disturbance w_d");
+  ASSERT_TRUE(c2);
+  EXPECT_EQ(c2->verdict, "does not hold") << c2->evidence;
 }
 
 TEST(Claims, AppendixAHoldsAndCanFail) {
