@@ -202,7 +202,7 @@ TEST(Claims, Corollary1GainHoldsAndCanFail) {
   ASSERT_TRUE(ok);
   EXPECT_EQ(ok->verdict, "holds") << ok->evidence;
   EXPECT_NE(ok->evidence.find("measured gains"), std::string::npos) << ok->evidence;
-  // A run whose errors are 1e4 times larger for the same w_d: the measured gains (≈ 1e-3 of α1 and
+  // A run whose errors are 1e4 times larger for the same w_d: the measured gains (≈ 1/100 of α1 and
   // β1 on this run, see the evidence) then exceed the constants (43)–(44), for every p.
   auto& r = entry(s, "corollary1/eccl").result;
   const double k = 1e4;
