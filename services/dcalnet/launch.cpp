@@ -17,6 +17,7 @@
 #include "dds/topics.hpp"
 #include "figures.hpp"
 #include "hosts/hosted_launch.hpp"
+#include "hosts/isolation.hpp"
 #include "hosts/run_hooks.hpp"
 #include "launcher/launcher.hpp"
 #include "subcommand.hpp"
@@ -39,6 +40,7 @@ struct LaunchArgs {
   double finish_grace = 30.0;
   bool no_figures = false;
   bool no_progress = false;
+  bool isolate = false;
   std::string hosts;
   // --watch [ADDR] / --record [FILE] / --linger S: programs that accompany the run
   std::optional<std::string> watch, record;
@@ -176,6 +178,53 @@ int run(const LaunchArgs& a) {
                                          f.velocity.filename().string(), f.theta.filename().string());
     };
   }
+  // Isolation (services/hosts/isolation.hpp): before anything is made, listen on the domains; another
+  // run there → refuse (2), or with --isolate take the next free pair. With --hosts the services are
+  // in namespaces this root-namespace listen cannot hear: not checked (README).
+  std::optional<hosts::IsolationResult> iso;
+  if (a.hosts.empty()) {
+    std::optional<experiment::Experiment> e;
+    try {
+      e = launcher::resolve(o);
+    } catch (const std::exception&) {
+      // bad input: run_launch below reports it (file, key, value) with exit 2
+    }
+    if (e) {
+      try {
+        iso = hosts::check_isolation(*e, a.isolate);
+      } catch (const std::exception& err) {
+        spdlog::error("launch: cannot listen on domains {}/{} for other runs: {}", e->control_domain,
+                      e->telemetry_domain, err.what());
+        return kExitBadInput;
+      }
+      if (iso->refused) {
+        spdlog::error("launch: {}", iso->message);
+        return kExitBadInput;
+      }
+      if (a.isolate) {
+        o.control_domain = iso->control;
+        o.telemetry_domain = iso->telemetry;
+        std::printf("domains: control %d, telemetry %d\n", iso->control, iso->telemetry);
+        std::fflush(stdout);
+      }
+      spdlog::info("launch: no other run on domains {}/{} (listened {:.1f} s)", iso->control, iso->telemetry,
+                   iso->listened_s);
+      o.extend_report = [iso = *iso, isolate = a.isolate](nlohmann::json& j) {
+        nlohmann::json seen = nlohmann::json::array();
+        for (const auto& f : iso.seen)
+          seen.push_back({{"experiment", f.experiment}, {"experiment_id", f.experiment_id}, {"service", f.service},
+                          {"pid", f.pid}, {"domain", f.domain}});
+        j["isolation"] = {{"mode", isolate ? "isolate" : "refuse"},
+                          {"requested", {{"control", iso.requested_control}, {"telemetry", iso.requested_telemetry}}},
+                          {"domains", {{"control", iso.control}, {"telemetry", iso.telemetry}}},
+                          {"listened_s", iso.listened_s},
+                          {"busy_seen", seen}};
+      };
+    }
+  } else if (a.isolate) {
+    spdlog::error("launch: --isolate with --hosts: the namespace hosts cannot be listened to before they exist");
+    return kExitBadInput;
+  }
   // --hosts: the services run on the hosts of that file (namespaces made and removed around the
   // run, services/hosts/hosted_launch.hpp).
   std::unique_ptr<hosts::HostedLaunch> hosted;
@@ -239,6 +288,10 @@ void register_launch(CLI::App& root, Registry& reg) {
       ->expected(0, 1);
   sub->add_option("--linger", a->linger, "after the run, keep --watch serving this many seconds [s]")
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--isolate", a->isolate,
+               "if another run uses this experiment's domains, take the next free pair (control + 2k, "
+               "telemetry + 2k) instead of refusing; printed first (\"domains: control C, telemetry T\") and in "
+               "launcher.json isolation");
   sub->add_flag("--no-figures", a->no_figures, "do not draw the PNG figures");
   sub->add_flag("--no-progress", a->no_progress, "no progress line");
   sub->footer(std::string(kExitCodeHelp) +

@@ -15,9 +15,9 @@ dcalnet_set_warnings(dcalnet_hosts_guardian)
 
 # `dcalnet launch --hosts FILE`: the hosts layer through the launcher's hooks (DDS builds only).
 if(DCALNET_BUILD_DDS)
-  add_library(dcalnet_hosts_launch STATIC hosted_launch.cpp run_hooks.cpp)
+  add_library(dcalnet_hosts_launch STATIC hosted_launch.cpp run_hooks.cpp isolation.cpp)
   add_library(dcalnet::hosts_launch ALIAS dcalnet_hosts_launch)
   target_link_libraries(dcalnet_hosts_launch PUBLIC dcalnet::hosts dcalnet::launcher dcalnet::experiment
-    PRIVATE dcalnet::loop spdlog::spdlog)
+    PRIVATE dcalnet::dds dcalnet::loop spdlog::spdlog)
   dcalnet_set_warnings(dcalnet_hosts_launch)
 endif()

@@ -24,3 +24,24 @@ if(DCALNET_BUILD_DDS)
   gtest_discover_tests(test_hosts_system PROPERTIES LABELS hosts RUN_SERIAL TRUE TIMEOUT 300
     DISCOVERY_TIMEOUT 60)
 endif()
+
+# test_isolation (label system, in a private namespace): a second experiment on a running one's
+# domains refuses (exit 2, naming it) or, with --isolate, takes the next free pair (issue #10 §4).
+if(DCALNET_BUILD_DDS)
+  add_executable(test_isolation test_isolation.cpp ${PROJECT_SOURCE_DIR}/tests/system/system_util.cpp)
+  target_include_directories(test_isolation PRIVATE ${PROJECT_SOURCE_DIR}/tests/system)
+  target_link_libraries(test_isolation PRIVATE dcalnet::launcher_proc dcalnet::loop dcalnet::sim
+    dcalnet::scenario dcalnet::experiment nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_isolation PRIVATE
+    DCALNET_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+    DCALNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DCALNET_TEST_RUNS_DIR="${CMAKE_BINARY_DIR}/test-runs")
+  dcalnet_set_warnings(test_isolation)
+  foreach(t dcalnet dcalnet_planner_exe dcalnet_controller_exe dcalnet_plant_exe dcalnet_monitor_exe
+            dcalnet_telemetry_exe)
+    if(TARGET ${t})
+      add_dependencies(test_isolation ${t})
+    endif()
+  endforeach()
+  gtest_discover_tests(test_isolation PROPERTIES LABELS system TIMEOUT 400 DISCOVERY_TIMEOUT 60)
+endif()
