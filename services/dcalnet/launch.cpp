@@ -198,6 +198,8 @@ int run(const LaunchArgs& a) {
         return kExitBadInput;
       }
       if (iso->refused) {
+        if (!iso->seen.empty())
+          spdlog::info("launch: first heard another run {:.2f} s into the listen", iso->seen.front().heard_after_s);
         spdlog::error("launch: {}", iso->message);
         return kExitBadInput;
       }
@@ -213,7 +215,7 @@ int run(const LaunchArgs& a) {
         nlohmann::json seen = nlohmann::json::array();
         for (const auto& f : iso.seen)
           seen.push_back({{"experiment", f.experiment}, {"experiment_id", f.experiment_id}, {"service", f.service},
-                          {"pid", f.pid}, {"domain", f.domain}});
+                          {"pid", f.pid}, {"domain", f.domain}, {"heard_after_s", f.heard_after_s}});
         j["isolation"] = {{"mode", isolate ? "isolate" : "refuse"},
                           {"requested", {{"control", iso.requested_control}, {"telemetry", iso.requested_telemetry}}},
                           {"domains", {{"control", iso.control}, {"telemetry", iso.telemetry}}},

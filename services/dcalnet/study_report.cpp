@@ -212,7 +212,8 @@ int run_validation(StudyOutput& o, bool validate) {
     e.links_file = fs::absolute(out.dir / "links.yaml");
     e.state_link = "state";
     e.command_link = "command";
-    // Domains of their own (40..219), one pair per point: a validation run never meets another.
+    // Domains of their own (40..219), one pair per point: a validation run never meets another; next to
+    // a live run or another study on them, launch --isolate takes the next free pair (services/hosts/isolation.hpp).
     e.control_domain = 40 + 2 * ((idx - 1) % 90);
     e.telemetry_domain = e.control_domain + 1;
     sim::write_file_atomic(out.dir / "experiment.yaml", experiment::to_yaml(e));
@@ -235,7 +236,7 @@ int run_validation(StudyOutput& o, bool validate) {
       spdlog::info("validate {}: dcalnet launch --mode {} --dds {} (re-run: a DDS run is never cached)", out.label,
                    r.mode, r.vendor);
       vr.exit_code = spawn_wait({self_exe().string(), "launch", (out.dir / "experiment.yaml").string(), "--mode", r.mode,
-                                 "--dds", r.vendor, "--out", vr.dir.string(), "--no-figures", "--no-progress",
+                                 "--dds", r.vendor, "--out", vr.dir.string(), "--no-figures", "--no-progress", "--isolate",
                                  "--timeout", "900"},
                                 log);
       vr.summary = read_json(vr.dir / "summary.json");

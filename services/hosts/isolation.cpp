@@ -44,17 +44,19 @@ std::vector<ForeignExperiment> listen_for_other_experiments(const experiment::Ex
   std::vector<ForeignExperiment> out;
   std::set<std::tuple<int, std::string, std::int32_t>> seen_hb;  // domain, service, pid
   std::set<std::pair<int, std::uint32_t>> seen_js;                // domain, robot_id
-  const auto end = std::chrono::steady_clock::now() + window;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto end = t0 + window;
+  const auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   dds::HeartbeatMsg hb;
   dds::JointStateMsg js;
   while (std::chrono::steady_clock::now() < end) {
     for (auto& ear : ears) {
       while (ear.hb->take(hb))
         if (seen_hb.insert({ear.domain, hb.service, hb.pid}).second)
-          out.push_back({hb.experiment, hb.experiment_id, hb.service, hb.pid, ear.domain});
+          out.push_back({hb.experiment, hb.experiment_id, hb.service, hb.pid, ear.domain, since()});
       while (ear.js->take(js))
         if (seen_js.insert({ear.domain, js.robot_id}).second)
-          out.push_back({"", js.robot_id, "plant (joint_state)", 0, ear.domain});
+          out.push_back({"", js.robot_id, "plant (joint_state)", 0, ear.domain, since()});
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -71,8 +73,21 @@ std::vector<ForeignExperiment> listen_for_other_experiments(const experiment::Ex
 
 namespace {
 std::string describe_all(const std::vector<ForeignExperiment>& v) {
+  // One clause per experiment and domain: "experiment 'x' (experiment_id 1) on domain 41: its plant, pid 12, …"
+  std::vector<std::tuple<std::string, std::uint32_t, int>> order;
+  std::map<std::tuple<std::string, std::uint32_t, int>, std::string> services;
+  for (const auto& f : v) {
+    const auto key = std::make_tuple(f.experiment, f.experiment_id, f.domain);
+    std::string& s = services[key];
+    if (s.empty()) order.push_back(key);
+    s += (s.empty() ? "" : ", ") + f.service + (f.pid != 0 ? " (pid " + std::to_string(f.pid) + ")" : std::string());
+  }
   std::string what;
-  for (const auto& f : v) what += (what.empty() ? "" : "; ") + f.describe();
+  for (const auto& key : order) {
+    const auto& [name, id, domain] = key;
+    what += (what.empty() ? "" : "; ") + (name.empty() ? std::string("a run") : "experiment '" + name + "'") +
+            " (experiment_id " + std::to_string(id) + ") on domain " + std::to_string(domain) + ": its " + services[key];
+  }
   return what;
 }
 }  // namespace

@@ -18,9 +18,9 @@
 
 namespace dcalnet::hosts {
 
-/// How long a launch listens. Discovery here (same machine or namespace link, both vendors) takes
-/// ~0.1-0.3 s and the heartbeat is transient-local, so a live run shows within the first 0.5 s;
-/// 1.0 s leaves twice that again for a loaded machine.
+/// How long a launch listens. The heartbeat is transient-local, so a live run shows as soon as
+/// discovery matches: 0.02-0.04 s into the listen here (Cyclone and Fast DDS runs, load ~9);
+/// 1.0 s leaves a margin of >20x for a loaded machine or a slower link.
 inline constexpr std::chrono::milliseconds kIsolationListen{1000};
 /// --isolate tries this many pairs after the requested one.
 inline constexpr int kIsolationTries = 8;
@@ -32,6 +32,7 @@ struct ForeignExperiment {
   std::string service;              ///< the service that wrote what we saw
   std::int32_t pid = 0;             ///< its pid (0: seen by a JointState)
   int domain = -1;                  ///< where we saw it
+  double heard_after_s = 0.0;       ///< since the listen began (discovery + the first sample)
   std::string describe() const;     ///< "experiment 'x' (experiment_id 1) on domain 41: its plant, pid 123"
 };
 
