@@ -8,7 +8,8 @@
 //         its own QoS profile, in recorded order
 //   rate: the recorded log times × 1/--rate (1 = as recorded, N = N× faster, max = no waiting)
 // It writes what the recording holds — commands and experiment_control included — so run it on
-// domains no live system uses. A truncated or corrupt file is replayed up to its last valid record,
+// domains no live system uses: it listens there first (services/hosts/isolation.hpp) and refuses
+// (exit 2) next to a live run, naming it. A truncated or corrupt file is replayed up to its last valid record,
 // then the error and the counts are printed (exit 1).
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -28,6 +29,7 @@
 #include "dds/participant.hpp"
 #include "dds/topics.hpp"
 #include "dds/transport.hpp"
+#include "hosts/isolation.hpp"
 #include "mcap/mcap.hpp"
 #include "subcommand.hpp"
 #include "web/tap_cli.hpp"
@@ -69,6 +71,18 @@ int run(const Options& o) {
     }
   }
   const web::TapOptions t = web::resolve(o.tap);
+  {  // a live run on these domains would act on the recording's commands: refuse, naming it
+    experiment::Experiment where;
+    where.backend = std::string(dds::to_string(t.backend));
+    where.transport_file = t.transport_file;
+    where.qos_file = t.qos_file;
+    where.control_domain = t.control_domain;
+    where.telemetry_domain = t.telemetry_domain;
+    if (const auto iso = hosts::check_isolation(where, false); iso.refused) {
+      spdlog::error("replay: {}", iso.message);
+      return kExitBadInput;
+    }
+  }
   const auto transport = dds::load_transport(t.transport_file);
   std::unique_ptr<dds::Participant> control, telemetry;
   if (t.domains.count("control")) control = dds::Participant::create(t.backend, t.control_domain, transport);
