@@ -20,6 +20,11 @@ namespace {
 
 using namespace std::chrono_literals;
 
+// Domains no other test of a parallel `ctest -L 'dds|system' -j2` uses (tests/dds: 152..194, 233;
+// the RUN_SERIAL system tests never overlap): a test's listen must hear only its own runs.
+constexpr int kRefuseDomain = 120;   // 120/121
+constexpr int kIsolateDomain = 130;  // 130/131, and the next pair 132/133
+
 /// `dcalnet sim --experiment` of the same file, into dir/<name>-sim; returns its timeseries.csv.
 std::string sim_record(const fs::path& exp, const fs::path& dir, const std::string& name) {
   const auto e = experiment::load_experiment(exp);
@@ -43,8 +48,8 @@ TEST(Isolation, ASecondExperimentOnTheSameDomainsRefusesAndTheFirstIsUntouched) 
   const KeepOnFailure keep(dir);
   // A: 20 s of case ii in lockstep (the brief's run; long enough to be running when B listens).
   const fs::path scen = write_scenario(dir, "case2", 20.0);
-  const fs::path exp_a = write_experiment(dir, {"iso-a", scen, "dcal", "lockstep", "cyclone", 150, "robot_id: 1\n"});
-  const fs::path exp_b = write_experiment(dir, {"iso-b", scen, "dcal", "lockstep", "cyclone", 150, "robot_id: 2\n"});
+  const fs::path exp_a = write_experiment(dir, {"iso-a", scen, "dcal", "lockstep", "cyclone", kRefuseDomain, "robot_id: 1\n"});
+  const fs::path exp_b = write_experiment(dir, {"iso-b", scen, "dcal", "lockstep", "cyclone", kRefuseDomain, "robot_id: 2\n"});
   const std::string ref_a = sim_record(exp_a, dir, "a");
 
   Launch a(exp_a, dir / "a", {"--timeout", "240"});
@@ -56,7 +61,7 @@ TEST(Isolation, ASecondExperimentOnTheSameDomainsRefusesAndTheFirstIsUntouched) 
   const std::string lb = b.log_text();
   EXPECT_NE(lb.find("experiment 'iso-a'"), std::string::npos) << lb;
   EXPECT_NE(lb.find("experiment_id 1"), std::string::npos) << lb;
-  EXPECT_NE(lb.find("on domain 15"), std::string::npos) << lb;  // 150 or 151
+  EXPECT_NE(lb.find("on domain 12"), std::string::npos) << lb;  // 120 or 121
   EXPECT_FALSE(fs::exists(dir / "b")) << "B made its run folder";  // nothing started
   EXPECT_TRUE(children_of(b.pid()).empty());
 
@@ -70,15 +75,15 @@ TEST(Isolation, ASecondExperimentOnTheSameDomainsRefusesAndTheFirstIsUntouched) 
   const auto sb2 = b2.wait(150s);
   ASSERT_TRUE(sb2) << b2.log_text();
   EXPECT_EQ(sb2->code, 0) << sb2->text() << "\n" << b2.log_text();
-  EXPECT_EQ(read_json(dir / "b2/launcher.json").at("isolation").at("domains").at("control"), 150);
+  EXPECT_EQ(read_json(dir / "b2/launcher.json").at("isolation").at("domains").at("control"), kRefuseDomain);
 }
 
 TEST(Isolation, WithIsolateBothRunsTakeTheirOwnDomainsAndBothEqualTheirSimRuns) {
   const fs::path dir = fresh_dir("isolation-isolate");
   const KeepOnFailure keep(dir);
   const fs::path scen = write_scenario(dir, "case2", 10.0);
-  const fs::path exp_a = write_experiment(dir, {"iso-c", scen, "dcal", "lockstep", "cyclone", 170, "robot_id: 3\n"});
-  const fs::path exp_b = write_experiment(dir, {"iso-d", scen, "dcal", "lockstep", "fastdds", 170,
+  const fs::path exp_a = write_experiment(dir, {"iso-c", scen, "dcal", "lockstep", "cyclone", kIsolateDomain, "robot_id: 3\n"});
+  const fs::path exp_b = write_experiment(dir, {"iso-d", scen, "dcal", "lockstep", "fastdds", kIsolateDomain,
                                                 "robot_id: 4\nseed: 11\n"});
   const std::string ref_a = sim_record(exp_a, dir, "c");
   const std::string ref_b = sim_record(exp_b, dir, "d");
@@ -92,11 +97,11 @@ TEST(Isolation, WithIsolateBothRunsTakeTheirOwnDomainsAndBothEqualTheirSimRuns) 
   EXPECT_EQ(sa->code, 0) << sa->text() << "\n" << a.log_text();
   EXPECT_EQ(sb->code, 0) << sb->text() << "\n" << b.log_text();
   // A had its pair free; B took the next one, first line of its output.
-  EXPECT_EQ(a.log_text().rfind("domains: control 170, telemetry 171\n", 0), 0u) << a.log_text();
-  EXPECT_EQ(b.log_text().rfind("domains: control 172, telemetry 173\n", 0), 0u) << b.log_text();
+  EXPECT_EQ(a.log_text().rfind("domains: control 130, telemetry 131\n", 0), 0u) << a.log_text();
+  EXPECT_EQ(b.log_text().rfind("domains: control 132, telemetry 133\n", 0), 0u) << b.log_text();
   const auto jb = read_json(dir / "d/launcher.json");
-  EXPECT_EQ(jb.at("domains").at("control"), 172);
-  EXPECT_EQ(jb.at("isolation").at("requested").at("control"), 170);
+  EXPECT_EQ(jb.at("domains").at("control"), kIsolateDomain + 2);
+  EXPECT_EQ(jb.at("isolation").at("requested").at("control"), kIsolateDomain);
   EXPECT_EQ(jb.at("isolation").at("busy_seen").at(0).at("experiment"), "iso-c");
   expect_identical(dir / "c", ref_a, "the first run's record");
   expect_identical(dir / "d", ref_b, "the isolated run's record");
