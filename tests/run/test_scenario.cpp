@@ -331,7 +331,9 @@ TEST(Scenario, ValidateNamesTheKeyOfAnEditedScenario) {
     EXPECT_EQ(std::string(e.what()), "edited: timing.duration = '-1': must be in (0, 86400] s: a day; a run is at most 4 000 000 control periods anyway.");
   }
   s = default_scenario();
-  s.duration = 2000.0;  // 2e6 periods: more than the DCAL table holds
+  s.duration = 3600.0;  // an hour at 1 kHz: within kMaxSteps (4e6 periods)
+  EXPECT_NO_THROW(validate(s));
+  s.duration = 4001.0;  // 1000 periods over kMaxSteps
   EXPECT_THROW(validate(s), ScenarioError);
 }
 
