@@ -16,22 +16,15 @@
 
 #include "scenario/scenario.hpp"
 #include "sim/runner.hpp"
+#include "temp_dir.hpp"
 
 namespace dcalnet::sim {
 namespace {
 
 const std::filesystem::path kDir = DCALNET_SCENARIOS_DIR;
 
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "dcalnet-test-pin-XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
+struct TempDir : test::TempDir {
+  TempDir() : test::TempDir("pin") {}
 };
 
 std::uint64_t fnv1a64(const std::filesystem::path& f) {

@@ -16,24 +16,14 @@
 #include "scenario/scenario.hpp"
 #include "sim/recorder.hpp"
 #include "sim/runner.hpp"
+#include "temp_dir.hpp"
 
 namespace dcalnet::sim {
 namespace {
 
 const std::filesystem::path kDir = DCALNET_SCENARIOS_DIR;
 
-/// A fresh temporary folder, removed with everything in it at scope exit.
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "dcalnet-test-run-XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
+using test::TempDir;
 
 std::vector<std::string> lines_of(const std::filesystem::path& f) {
   std::ifstream in(f);
