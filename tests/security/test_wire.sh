@@ -88,9 +88,20 @@ for vendor in cyclone fastdds; do
     domain=$((domain + 1))
     if [ "$mode" = plain ]; then pub_id=none sub_id=none; else pub_id="plant.$vendor" sub_id="controller.$vendor"; fi
     cap="$tmp/$vendor-$mode.pcap"
-    ip netns exec "$a" tcpdump -i "${a}v" -U -n -w "$cap" udp 2>"$tmp/tcpdump.log" &
+    # --immediate-mode: without it libpcap hands packets over in blocks that retire on a 1 s
+    # timeout, and the block open when tcpdump is stopped is dropped — a short plain run could
+    # end up with no packet in the file.
+    ip netns exec "$a" tcpdump -i "${a}v" --immediate-mode -U -n -w "$cap" udp 2>"$tmp/tcpdump.log" &
     tpid=$!; pids+=("$tpid")
-    for _ in $(seq 50); do grep -q "listening on" "$tmp/tcpdump.log" && break; sleep 0.1; done
+    # The capture is live once a probe datagram (a → b, port 9, no payload of interest) is in the
+    # file; before that the peers must not start.
+    live=0
+    for _ in $(seq 100); do
+      ip netns exec "$a" python3 -c 'import socket; socket.socket(socket.AF_INET, socket.SOCK_DGRAM).sendto(b"probe", ("10.231.0.2", 9))' 2>/dev/null
+      sleep 0.05
+      if [ "$(stat -c %s "$cap" 2>/dev/null || echo 0)" -gt 24 ]; then live=1; break; fi
+    done
+    [ "$live" = 1 ] || { echo "FAIL: $vendor $mode: tcpdump on ${a}v captured no probe in 5 s"; sed 's/^/  tcpdump: /' "$tmp/tcpdump.log"; exit 1; }
     ip netns exec "$b" "$peer" sub-state "$vendor" "$sub_id" "$domain" "$pki" "$n" 30 "$tmp/b.yaml" >"$tmp/sub.log" 2>&1 &
     spid=$!; pids+=("$spid")
     ip netns exec "$a" "$peer" pub-state "$vendor" "$pub_id" "$domain" "$pki" "$n" 30 "$tmp/a.yaml" >"$tmp/pub.log" 2>&1
@@ -106,11 +117,11 @@ for vendor in cyclone fastdds; do
     fi
     drops="$(grep -E 'captured|dropped by kernel' "$tmp/tcpdump.log" | tr '\n' ' ')"
     echo "  tcpdump: $drops"
-    # Each sample carries the value twice (q has 2 joints). Plain, at least one sample's q must be
-    # seen — not all: Cyclone's plain captures here held the value of 21 to 91 of the 100 samples
-    # (Fast DDS's all 100) with tcpdump reporting no drops; why is not understood.
-    if [ "$mode" = plain ] && [ "$hits" -lt 2 ]; then
-      echo "FAIL: $vendor plain: the value is not on the wire in clear (the capture is not seeing the traffic)"; fail=1
+    # Each sample carries the value twice (q has 2 joints). Plain, the value of at least 90 % of the
+    # samples must be seen: with the capture proven live and --immediate-mode, the captures here
+    # held 196 to 200 of the 200 values on both vendors (a couple may be missed at the edges).
+    if [ "$mode" = plain ] && [ "$hits" -lt $((2 * n * 9 / 10)) ]; then
+      echo "FAIL: $vendor plain: the value of fewer than 90 % of the samples is on the wire in clear (the capture is not seeing the traffic)"; fail=1
     fi
     if [ "$mode" = secured ] && [ "$hits" -ne 0 ]; then
       echo "FAIL: $vendor secured: the plaintext value is on the wire"; fail=1
