@@ -92,11 +92,15 @@ struct ImpairedReaderOptions {
   /// your loop (releases also happen on every arrival). Realtime with the default clock only.
   bool release_thread = false;
   std::optional<std::uint64_t> expect_first_seq;  ///< see LinkStatsCollector::expect_first
+  /// False: not this run's sample (e.g. another experiment's robot_id) — dropped before the
+  /// emulator and every statistic, counted in counters().not_accepted. Unset: every sample.
+  std::function<bool(const T&)> accept;
 };
 
 /// What the emulator did (ground truth; the collector measures what arrived).
 struct ImpairedReaderCounters {
-  std::uint64_t arrivals = 0;          ///< samples the inner reader delivered
+  std::uint64_t arrivals = 0;          ///< samples the inner reader delivered (and accept() took)
+  std::uint64_t not_accepted = 0;      ///< samples options.accept refused (before anything else)
   std::uint64_t dropped = 0;           ///< emulated losses
   std::uint64_t duplicated = 0;        ///< extra copies queued
   std::uint64_t reordered_copies = 0;  ///< copies taken out of the in-order queue
@@ -218,6 +222,11 @@ class ImpairedReader final : public Reader<T> {
 
  private:
   void arrive(const T& s) {
+    if (opts_.accept && !opts_.accept(s)) {
+      std::lock_guard lk(m_);
+      ++counters_.not_accepted;
+      return;
+    }
     {
       std::lock_guard lk(m_);
       ++counters_.arrivals;

@@ -94,6 +94,9 @@ void ControllerService::on_configure() {
   } else {
     dds::ImpairedReaderOptions<dds::JointStateMsg> ro;
     ro.release_thread = delays_samples(state_link);  // else each copy is due on arrival
+    // Another experiment's states (same domains) are not this run's: dropped before the link
+    // emulator and every statistic, counted (ControllerStats.foreign_experiment).
+    ro.accept = [robot = e_.robot_id](const dds::JointStateMsg& s) { return s.robot_id == robot; };
     states_ = std::make_unique<dds::ImpairedReader<dds::JointStateMsg>>(
         std::move(raw), linkemu::LinkEmulator(state_link, e_.seed), ro);
   }
@@ -181,6 +184,10 @@ void ControllerService::on_activate(bool late_join) {
   spdlog::info("running: {} ({}, {} loop path), {} states expected", control::to_string(e_.law),
                experiment::to_string(e_.mode), path_ == LoopPath::Callback ? "callback" : "thread", steps_);
   auto handler = [this](const dds::JointStateMsg& st) {
+    if (lockstep_ && st.robot_id != e_.robot_id) {  // another experiment's: before the twin and every counter
+      foreign_experiment_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
     if (path_ == LoopPath::Thread) {
       inbox_.push(st);
       return;
@@ -328,6 +335,8 @@ dds::ServiceStatsMsg ControllerService::stats_msg() const {
   c.telemetry_backpressure = est_out_ ? est_out_->blocked() : 0;
   c.rows_missing = rows_missing_;
   c.foreign_states = foreign_;
+  c.foreign_experiment = foreign_experiment_.load(std::memory_order_relaxed) +
+                         (states_ ? states_->counters().not_accepted : 0);
   c.table_gaps = window_.gaps();
   c.table_window_rows = window_.capacity();
   c.progress_row = progress_row_;

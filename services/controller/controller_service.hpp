@@ -50,6 +50,7 @@
 //   measurement (controller_core.hpp); meanwhile it answers with empty commands.
 // Fault injection (tests): --fail-after-states N exits abnormally (code 1, no cleanup) after N answers.
 #include <cstdint>
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -137,6 +138,7 @@ class ControllerService final : public Lifecycle {
   dds::TorqueCommandMsg cmd_;
   dds::ParamEstimateMsg est_;
   std::uint64_t answers_ = 0, network_lost_ = 0, dds_deadline_missed_ = 0, foreign_ = 0;
+  std::atomic<std::uint64_t> foreign_experiment_{0};  ///< lockstep: another experiment's states, dropped
   std::uint64_t next_seq_ = 0;  ///< lockstep: the next state expected (gaps = lost on the wire)
   bool have_seq_ = false;
   bool active_ = false;         ///< between the first state and the last: deadline events count

@@ -44,11 +44,19 @@ void MonitorService::on_configure() {
     if (ev.kind == dds::Event::Kind::SampleLost) lost_events_ = static_cast<std::uint64_t>(ev.count);
   });
   // The listeners only queue; the service thread does the work (watch()).
-  truth_r_->on_data([this](const dds::PlantTruthMsg& m) { truths_.push(m); });
-  est_r_->on_data([this](const dds::ParamEstimateMsg& m) { estimates_.push(m); });
-  applied_r_->on_data([this](const dds::TorqueCommandMsg& m) { applied_.push(m); });
+  // Another experiment's samples (same domains, another robot_id) are dropped before any queue or
+  // statistic and counted (MonitorStats.foreign_experiment). LinkStatistics carries no robot_id.
+  const auto ours = [this](std::uint32_t robot) {
+    if (robot == e_.robot_id) return true;
+    foreign_experiment_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  };
+  truth_r_->on_data([this, ours](const dds::PlantTruthMsg& m) { if (ours(m.robot_id)) truths_.push(m); });
+  est_r_->on_data([this, ours](const dds::ParamEstimateMsg& m) { if (ours(m.robot_id)) estimates_.push(m); });
+  applied_r_->on_data([this, ours](const dds::TorqueCommandMsg& m) { if (ours(m.robot_id)) applied_.push(m); });
   links_r_->on_data([this](const dds::LinkStatsMsg& m) { links_.push(m); });
-  hb_r_->on_data([this](const dds::HeartbeatMsg& m) { beats_.push(m); });
+  // another experiment's "done" must not end this record
+  hb_r_->on_data([this, ours](const dds::HeartbeatMsg& m) { if (ours(m.experiment_id)) beats_.push(m); });
   stats_r_->on_data([this](const dds::ServiceStatsMsg& m) {
     if (m.experiment_id == e_.robot_id) stats_.push(m);  // another experiment's are not this run's
   });
@@ -151,7 +159,8 @@ std::string MonitorService::on_deactivate(bool finished) {
       {"plant_done", plant_done_},
       {"table_id", table_id_for(e_.scenario)},
       {"sample_lost_events", lost_events_.load()},
-      {"mailbox_dropped", truths_.dropped() + estimates_.dropped() + applied_.dropped()}};
+      {"mailbox_dropped", truths_.dropped() + estimates_.dropped() + applied_.dropped()},
+      {"foreign_experiment", foreign_experiment_.load(std::memory_order_relaxed)}};
   core_->finish(run_complete, reason_.empty() ? "plant ended early" : reason_, extra);
   write_status();
   if (status_w_) status_w_->wait_for_acknowledgments(1s);
@@ -167,6 +176,7 @@ void MonitorService::publish_stats() {
   m.monitor = core_->monitor_stats();
   m.monitor->mailbox_dropped = truths_.dropped() + estimates_.dropped() + applied_.dropped() + stats_.dropped();
   m.monitor->sample_lost_events = lost_events_.load();
+  m.monitor->foreign_experiment = foreign_experiment_.load(std::memory_order_relaxed);
   node_.publish_stats(m);
 }
 

@@ -95,6 +95,7 @@ class MonitorService final : public Lifecycle {
   std::unique_ptr<dds::Writer<dds::AdaptationStatusMsg>> status_w_;
   std::unique_ptr<dds::Writer<dds::ParamEstimateMsg>> latest_w_;
   std::atomic<std::uint64_t> lost_events_{0};  ///< DDS SampleLost on the truth reader
+  std::atomic<std::uint64_t> foreign_experiment_{0};  ///< samples of another experiment (robot_id), dropped
 
   dds::PlantTruthMsg tm_;
   dds::ParamEstimateMsg em_, last_em_;

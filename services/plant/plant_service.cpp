@@ -76,6 +76,12 @@ void PlantService::on_configure() {
     // No lock in this callback: it runs on the telemetry participant's receive thread, which
     // also carries the acknowledgments the plant's telemetry writers may be waiting for.
     status_r_->on_data([this](const dds::AdaptationStatusMsg& m) {
+      // Another experiment's monitor must not pace this plant (0: a status before the monitor's first
+      // estimate, which names the robot — MonitorCore leaves it unset until then).
+      if (m.robot_id != e_.robot_id && m.robot_id != 0) {
+        foreign_experiment_.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
       const auto rows = static_cast<std::uint64_t>(std::llround(m.t / e_.scenario.control_period)) + 1;
       std::uint64_t cur = recorded_.load(std::memory_order_relaxed);
       while (rows > cur && !recorded_.compare_exchange_weak(cur, rows, std::memory_order_relaxed)) {
@@ -95,6 +101,9 @@ void PlantService::on_configure() {
     // delay (the link's release thread) or on arrival (a link that delays nothing).
     dds::ImpairedReaderOptions<dds::TorqueCommandMsg> ro;
     ro.release_thread = delays_samples(cmd_link);
+    // Another experiment's commands (same domains): dropped before the link emulator, the arbiter
+    // and every statistic, counted (PlantStats.foreign_experiment).
+    ro.accept = [robot = e_.robot_id](const dds::TorqueCommandMsg& c) { return c.robot_id == robot; };
     impaired_cmds_ = std::make_unique<dds::ImpairedReader<dds::TorqueCommandMsg>>(
         std::move(raw), linkemu::LinkEmulator(cmd_link, e_.seed), ro);
     impaired_cmds_->on_data([this](const dds::TorqueCommandMsg& c) { inbox_.push(c, dds::wall_now_ns()); });
@@ -118,6 +127,10 @@ void PlantService::on_activate(bool /*late_join*/) {
   }
   // Installed unlocked: on_data first replays what already arrived, through the handler.
   plain_cmds_->on_data([this](const dds::TorqueCommandMsg& c) {
+    if (c.robot_id != e_.robot_id) {  // another experiment's: before the arbiter and every counter
+      foreign_experiment_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
     const std::int64_t arrival = dds::wall_now_ns();
     if (!callback_path_) {
       inbox_.push(c, arrival);
@@ -279,6 +292,8 @@ dds::ServiceStatsMsg PlantService::stats_msg() const {
   core_->fill_stats(p);
   p.steps_done = k_;  // the steps this service completed
   p.steps_planned = steps_;
+  p.foreign_experiment = foreign_experiment_.load(std::memory_order_relaxed) +
+                         (impaired_cmds_ ? impaired_cmds_->counters().not_accepted : 0);
   p.mode = experiment::to_string(e_.mode);
   p.loop_answered = loop_->answered();
   p.loop_lost = loop_->lost();

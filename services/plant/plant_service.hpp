@@ -137,6 +137,7 @@ class PlantService final : public Lifecycle {
   std::int64_t gated_since_ns_ = 0;
   std::uint64_t gate_waits_ = 0, gate_timeouts_ = 0;
   std::atomic<std::uint64_t> recorded_{0};  ///< rows the monitor reported recorded (its callback)
+  std::atomic<std::uint64_t> foreign_experiment_{0};  ///< samples of another experiment (robot_id), dropped
   std::uint64_t lead_ = 0;         ///< steps the plant may run ahead of them
   std::int64_t t0_ns_ = 0;         ///< realtime: tick 0
   std::uint64_t overruns_ = 0;

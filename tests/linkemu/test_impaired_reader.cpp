@@ -154,6 +154,43 @@ TEST(ImpairedReader, LossPatternIsTheEmulatorsAndStatsSeeIt) {
   EXPECT_LE(m.latency_max_us, 3000.0);
 }
 
+// Issue #10 §4: another experiment's samples (same domains, another robot_id) are dropped before
+// the emulator and every statistic: the emulator's decisions for our stream are those of a run
+// without them (the oracle), nothing of theirs is delivered, counted, or moves the link stats.
+TEST(ImpairedReader, SamplesTheFilterRefusesNeverReachTheEmulatorOrTheStatistics) {
+  FakeClock clk;
+  auto c = link("state");
+  c.loss.model = linkemu::LossConfig::Model::Bernoulli;
+  c.loss.p = 0.3;
+  auto [inner, fake] = make_fake<JointStateMsg>();
+  auto opts = clk.options();
+  opts.expect_first_seq = 0;
+  opts.accept = [](const JointStateMsg& m) { return m.robot_id == 1; };
+  ImpairedReader<JointStateMsg> r(std::move(inner), LinkEmulator(c, 5), opts);
+  LinkEmulator oracle(c, 5);
+  std::uint64_t expected = 0;
+  JointStateMsg out;
+  constexpr std::uint64_t kN = 1000;
+  for (std::uint64_t s = 0; s < kN; ++s) {
+    auto ours = state(s, clk.t);
+    ours.robot_id = 1;
+    auto theirs = state(s + 500'000, clk.t);  // another run's stream, far from ours
+    theirs.robot_id = 2;
+    fake->deliver(theirs);
+    fake->deliver(ours);
+    if (oracle.decide(s).copies > 0) ++expected;
+    while (r.take(out)) EXPECT_EQ(out.robot_id, 1U);
+  }
+  const auto cnt = r.counters();
+  EXPECT_EQ(cnt.not_accepted, kN);  // every foreign sample, counted
+  EXPECT_EQ(cnt.arrivals, kN);      // only ours reached the emulator
+  EXPECT_EQ(cnt.released, expected);  // and its decisions are the oracle's, seq for seq
+  const auto m = r.link_stats();
+  EXPECT_EQ(m.delivered, expected);
+  EXPECT_EQ(m.duplicated, 0U);
+  EXPECT_EQ(m.reordered, 0U);
+}
+
 TEST(ImpairedReader, DuplicatesReachTheReaderAndAreCounted) {
   FakeClock clk;
   auto c = link("command");
