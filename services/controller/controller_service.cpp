@@ -96,7 +96,7 @@ void ControllerService::on_configure() {
     ro.release_thread = delays_samples(state_link);  // else each copy is due on arrival
     // Another experiment's states (same domains) are not this run's: dropped before the link
     // emulator and every statistic, counted (ControllerStats.foreign_experiment).
-    ro.accept = [robot = e_.robot_id](const dds::JointStateMsg& s) { return s.robot_id == robot; };
+    ro.accept = [robot = e_.robot_id](const dds::JointStateMsg& m) { return m.robot_id == robot; };
     states_ = std::make_unique<dds::ImpairedReader<dds::JointStateMsg>>(
         std::move(raw), linkemu::LinkEmulator(state_link, e_.seed), ro);
   }

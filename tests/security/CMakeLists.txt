@@ -64,3 +64,13 @@ if(TARGET secure_peer)
            ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-pki)
   set_tests_properties(security_wire PROPERTIES LABELS hosts RUN_SERIAL TRUE TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
+
+# secure_watch_record (label system, serially, under the loopback guard): both domains secured with
+# --watch and --record attached (complete recording, export identical), and the shipped secured
+# realtime example shortened.
+if(DCALNET_BUILD_DDS AND TARGET dcalnet::launcher AND EXISTS ${PROJECT_SOURCE_DIR}/common/dds/topics.hpp)
+  add_test(NAME system_secure_watch_record
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/secure_watch_record.sh ${CMAKE_BINARY_DIR}/bin
+                   ${PROJECT_SOURCE_DIR}/deploy ${CMAKE_BINARY_DIR}/test-pki)
+  set_tests_properties(system_secure_watch_record PROPERTIES LABELS system RUN_SERIAL TRUE TIMEOUT 300)
+endif()
