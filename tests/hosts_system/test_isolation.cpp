@@ -46,8 +46,10 @@ void expect_identical(const fs::path& run, const std::string& ref, const std::st
 TEST(Isolation, ASecondExperimentOnTheSameDomainsRefusesAndTheFirstIsUntouched) {
   const fs::path dir = fresh_dir("isolation-refuse");
   const KeepOnFailure keep(dir);
-  // A: 20 s of case ii in lockstep (the brief's run; long enough to be running when B listens).
-  const fs::path scen = write_scenario(dir, "case2", 20.0);
+  // A: 120 s of case ii in lockstep: 120 000 steps take >= 7 s at the fastest lockstep measured
+  // here (~17 800 steps/s), so A is still running through B's 1 s listen and whatever follows it
+  // (20 s = ~1.2 s was not always enough: a fast A could finish before B listened).
+  const fs::path scen = write_scenario(dir, "case2", 120.0);
   const fs::path exp_a = write_experiment(dir, {"iso-a", scen, "dcal", "lockstep", "cyclone", kRefuseDomain, "robot_id: 1\n"});
   const fs::path exp_b = write_experiment(dir, {"iso-b", scen, "dcal", "lockstep", "cyclone", kRefuseDomain, "robot_id: 2\n"});
   const std::string ref_a = sim_record(exp_a, dir, "a");
@@ -81,8 +83,11 @@ TEST(Isolation, ASecondExperimentOnTheSameDomainsRefusesAndTheFirstIsUntouched) 
 TEST(Isolation, WithIsolateBothRunsTakeTheirOwnDomainsAndBothEqualTheirSimRuns) {
   const fs::path dir = fresh_dir("isolation-isolate");
   const KeepOnFailure keep(dir);
+  // C runs 120 s of case ii (>= 7 s of lockstep, see above: still running when D listens; at 10 s C
+  // once finished before D's listen and D rightly took C's free pair); D 10 s.
+  const fs::path scen_long = write_scenario(dir / "long", "case2", 120.0);
   const fs::path scen = write_scenario(dir, "case2", 10.0);
-  const fs::path exp_a = write_experiment(dir, {"iso-c", scen, "dcal", "lockstep", "cyclone", kIsolateDomain, "robot_id: 3\n"});
+  const fs::path exp_a = write_experiment(dir, {"iso-c", scen_long, "dcal", "lockstep", "cyclone", kIsolateDomain, "robot_id: 3\n"});
   const fs::path exp_b = write_experiment(dir, {"iso-d", scen, "dcal", "lockstep", "fastdds", kIsolateDomain,
                                                 "robot_id: 4\nseed: 11\n"});
   const std::string ref_a = sim_record(exp_a, dir, "c");
