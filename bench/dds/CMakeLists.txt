@@ -1,7 +1,9 @@
 # DDS round-trip benchmarks (plain executables, not tests; run_pingpong.sh runs them together):
 #   bench_pingpong        through the dcalnet adapter, every vendor pair, listener or waitset path
 #   raw_fastdds_pingpong  the Fast DDS vendor API alone, the reference for the adapter's Fast DDS
-#                         figures (Cyclone's reference is its own ddsperf)
+#                         figures
+#   raw_cyclone_pingpong  the Cyclone C API alone with the adapter's type, QoS and domain
+#                         configuration: the like-for-like reference next to Cyclone's ddsperf
 if(NOT TARGET dcalnet::dds)
   return()
 endif()
@@ -25,4 +27,11 @@ if(TARGET dcalnet_dds_fastdds)
   target_include_directories(raw_fastdds_pingpong SYSTEM PRIVATE ${_gen})
   target_link_libraries(raw_fastdds_pingpong PRIVATE fastrtps fastcdr CLI11::CLI11)
   dcalnet_set_warnings(raw_fastdds_pingpong)
+endif()
+
+if(TARGET dcalnet_dds_cyclone_idl)
+  # The driver's own idlc output (the same JointState descriptor and wire size).
+  add_executable(raw_cyclone_pingpong raw_cyclone_pingpong.cpp)
+  target_link_libraries(raw_cyclone_pingpong PRIVATE dcalnet_dds_cyclone_idl CycloneDDS::ddsc CLI11::CLI11)
+  dcalnet_set_warnings(raw_cyclone_pingpong)
 endif()

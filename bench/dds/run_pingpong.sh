@@ -1,10 +1,18 @@
 #!/usr/bin/env bash
 # bench/dds/run_pingpong.sh — DDS round trips through the dcalnet adapter (bench_pingpong: the four
 # Cyclone/Fast DDS pairs on the listener path, the two same-vendor pairs on the waitset path) next
-# to each vendor's own reference in the same run — Cyclone's ddsperf ping/pong and a plain Fast DDS
-# ping-pong on the vendor API alone (raw_fastdds_pingpong) — on loopback only; prints a table with
-# each run's median and p99 RTT and their ratios to the reference of its pinger's vendor.
+# to each vendor's own reference in the same run — Cyclone's ddsperf ping/pong, a plain Cyclone
+# ping-pong on the C API alone (raw_cyclone_pingpong, listener and waitset paths) and a plain Fast
+# DDS one (raw_fastdds_pingpong) — on loopback only; prints a table with each run's median and p99
+# RTT and their ratios to the references of its pinger's vendor.
 # Targets (issue 8.6): Cyclone median <= 1.3x ddsperf and p99 <= 1.5x; Fast DDS median <= 1.3x raw.
+#
+# ddsperf prints HALF the round trip: its pinger records (t_echo - t_ping) / 2 (process_pong() in
+# ddsperf.c, Cyclone 0.10), a one-way estimate. Compared with the adapter's full round trips it
+# must be doubled, and is here: the "ddsperf" row below is 2 x what ddsperf prints. (Checked on
+# this machine with strace: the sendmsg of a ping to the recvmsg of its echo alone took longer
+# than the figure ddsperf printed.) raw_cyclone_pingpong is the like-for-like reference: the
+# adapter's own idlc type, QoS and domain configuration, the same pinger/ponger structure.
 #
 #   bench/dds/run_pingpong.sh [BUILD_DIR]     (default BUILD_DIR: build; run it under your loopback guard, docs/DDS.md)
 #   N=5000 RATE=1000 bench/dds/run_pingpong.sh build-fastdds
@@ -22,8 +30,10 @@ RATE="${RATE:-1000}"
 SIZE=84
 
 raw="$bdir/bin/raw_fastdds_pingpong"
+rawc="$bdir/bin/raw_cyclone_pingpong"
 [ -x "$bin" ] || { echo "run_pingpong: $bin not built (cmake --build $bdir --target bench_pingpong)" >&2; exit 2; }
 [ -x "$raw" ] || { echo "run_pingpong: $raw not built (cmake --build $bdir --target raw_fastdds_pingpong)" >&2; exit 2; }
+[ -x "$rawc" ] || { echo "run_pingpong: $rawc not built (cmake --build $bdir --target raw_cyclone_pingpong)" >&2; exit 2; }
 command -v ddsperf >/dev/null || { echo "run_pingpong: ddsperf not found (cyclonedds-tools)" >&2; exit 2; }
 
 tmp="$(mktemp -d)"
@@ -78,15 +88,25 @@ read -r dp_count dp_median dp_p99 < <(awk '
       if (med[j] < med[i]) { t = med[i]; med[i] = med[j]; med[j] = t; t = cnt[i]; cnt[i] = cnt[j]; cnt[j] = t }
     acc = 0
     for (i = 1; i <= n; i++) { acc += cnt[i]; if (acc * 2 >= total) { wm = med[i]; break } }
-    printf "%d %.1f %.1f\n", total, wm, (total > 0 ? ps / total : 0)
+    # x 2: ddsperf prints half the round trip (see the top of this file)
+    printf "%d %.1f %.1f\n", total, 2 * wm, (total > 0 ? 2 * ps / total : 0)
   }' "$tmp/ddsperf-ping.log")
-echo "ddsperf: $dp_count round trips, median ${dp_median} us, p99 ${dp_p99} us"
+echo "ddsperf: $dp_count round trips, RTT (2 x printed) median ${dp_median} us, p99 ${dp_p99} us"
+
+status=0
+# median and p99 of the RESULT line of a log
+result() { awk '/^RESULT /{ for (i = 2; i <= NF; i++) { split($i, kv, "=");
+  if (kv[1] == "median_us") m = kv[2]; if (kv[1] == "p99_us") p = kv[2] } } END { print (m == "" ? "nan" : m), (p == "" ? "nan" : p) }' "$1"; }
+for path in listener waitset; do
+  echo "== raw_cyclone_pingpong -n $N --rate $RATE --path $path (domain $bench_domain)"
+  "$rawc" -n "$N" --rate "$RATE" --domain "$bench_domain" --path "$path" | tee "$tmp/rawc-$path.log" || status=$?
+done
+read -r rc_l_median rc_l_p99 < <(result "$tmp/rawc-listener.log")
+read -r rc_w_median rc_w_p99 < <(result "$tmp/rawc-waitset.log")
 
 echo "== raw_fastdds_pingpong -n $N --rate $RATE (domain $bench_domain)"
-status=0
 "$raw" -n "$N" --rate "$RATE" --domain "$bench_domain" | tee "$tmp/raw.log" || status=$?
-read -r raw_median raw_p99 < <(awk '/^RESULT /{ for (i = 2; i <= NF; i++) { split($i, kv, "=");
-  if (kv[1] == "median_us") m = kv[2]; if (kv[1] == "p99_us") p = kv[2] } } END { print (m == "" ? "nan" : m), (p == "" ? "nan" : p) }' "$tmp/raw.log")
+read -r raw_median raw_p99 < <(result "$tmp/raw.log")
 
 echo "== bench_pingpong -n $N --rate $RATE, listener path (domain $bench_domain)"
 "$bin" -n "$N" --rate "$RATE" --domain "$bench_domain" | tee "$tmp/bench.log" || status=$?
@@ -95,17 +115,23 @@ echo "== bench_pingpong -n $N --rate $RATE, waitset path (domain $bench_domain)"
   | tee -a "$tmp/bench.log" || status=$?
 
 echo
-echo "| run (ping->pong/path) | samples | lost | RTT median [us] | RTT p99 [us] | reference | median / ref | p99 / ref |"
-echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
-awk -v dm="$dp_median" -v dp="$dp_p99" -v rm="$raw_median" -v rp="$raw_p99" '
+echo "Cyclone pingers: reference ddsperf (its RTT), and the raw Cyclone ping-pong of the same path; Fast DDS pingers: the raw Fast DDS ping-pong."
+echo "| run (ping->pong/path) | samples | lost | RTT median [us] | RTT p99 [us] | reference | median / ref | p99 / ref | median / raw cyclone | p99 / raw cyclone |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+awk -v dm="$dp_median" -v dp="$dp_p99" -v rm="$raw_median" -v rp="$raw_p99" \
+    -v clm="$rc_l_median" -v clp="$rc_l_p99" -v cwm="$rc_w_median" -v cwp="$rc_w_p99" '
   function val(k,   i, kv) { for (i = 2; i <= NF; i++) { split($i, kv, "="); if (kv[1] == k) return kv[2] } return "" }
   function ratio(a, b) { return (b + 0 > 0) ? sprintf("%.2f", a / b) : "n/a" }
   /^RESULT / {
     pair = val("pair"); cyc = (pair ~ /^cyclone/)
     ref = cyc ? "ddsperf" : "fastdds-raw"; m = cyc ? dm : rm; p = cyc ? dp : rp
-    printf "| %s | %s | %s | %s | %s | %s | %s | %s |\n", pair, val("samples"), val("lost"),
-      val("median_us"), val("p99_us"), ref, ratio(val("median_us"), m), ratio(val("p99_us"), p)
+    ws = (pair ~ /waitset/); cm = ws ? cwm : clm; cp = ws ? cwp : clp
+    printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", pair, val("samples"), val("lost"),
+      val("median_us"), val("p99_us"), ref, ratio(val("median_us"), m), ratio(val("p99_us"), p),
+      cyc ? ratio(val("median_us"), cm) : "-", cyc ? ratio(val("p99_us"), cp) : "-"
   }' "$tmp/bench.log"
-echo "| ddsperf ping/pong (Cyclone) | $dp_count | - | $dp_median | $dp_p99 | - | 1.00 | 1.00 |"
-echo "| fastdds-raw (Fast DDS API alone) | $N | - | $raw_median | $raw_p99 | - | 1.00 | 1.00 |"
+echo "| ddsperf ping/pong (Cyclone; RTT = 2 x printed) | $dp_count | - | $dp_median | $dp_p99 | - | 1.00 | 1.00 | - | - |"
+echo "| cyclone-raw/listener (Cyclone C API alone) | $N | - | $rc_l_median | $rc_l_p99 | ddsperf | $(awk -v a="$rc_l_median" -v b="$dp_median" 'BEGIN { printf "%.2f", a / b }') | $(awk -v a="$rc_l_p99" -v b="$dp_p99" 'BEGIN { printf "%.2f", a / b }') | 1.00 | 1.00 |"
+echo "| cyclone-raw/waitset (Cyclone C API alone) | $N | - | $rc_w_median | $rc_w_p99 | ddsperf | $(awk -v a="$rc_w_median" -v b="$dp_median" 'BEGIN { printf "%.2f", a / b }') | $(awk -v a="$rc_w_p99" -v b="$dp_p99" 'BEGIN { printf "%.2f", a / b }') | 1.00 | 1.00 |"
+echo "| fastdds-raw (Fast DDS API alone) | $N | - | $raw_median | $raw_p99 | - | 1.00 | 1.00 | - | - |"
 exit "$status"
