@@ -3,8 +3,10 @@
 #   1. round trips: ddsperf ping/pong and the adapter's ping-pong on both vendors
 #      (bench/dds/run_pingpong.sh, the same run);
 #   2. lockstep speed: case ii (20 s, 20 000 steps) on Cyclone, steps per second next to
-#      1/RTT(ddsperf), with the states answered in the readers' callbacks (the default) and with
-#      the thread hand-off (--loop-path thread);
+#      1/RTT(ddsperf) — its round trip, twice what ddsperf prints (see run_pingpong.sh) — with the
+#      states answered in the readers' callbacks (the default) and with the thread hand-off
+#      (--loop-path thread); and next to 1/RTT of a back-to-back raw Cyclone ping-pong (the next
+#      ping as soon as the echo is in, as lockstep steps: no idle gap for the cores to sleep in);
 #   3. realtime: case ii at 1 kHz for $RT_SECONDS s (default 60) on each vendor — deadline misses,
 #      late commands, hold steps, loop p50 next to the adapter's RTT — while bench_wakeup measures
 #      the machine's own 1 kHz wake-up jitter, without and with the realtime knobs;
@@ -18,7 +20,7 @@ top="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 bdir="${1:-$top/build}"
 [[ "$bdir" = /* ]] || bdir="$top/$bdir"
 RT_SECONDS="${RT_SECONDS:-60}"
-for p in dcalnet bench_wakeup bench_table_join bench_pingpong; do
+for p in dcalnet bench_wakeup bench_table_join bench_pingpong raw_cyclone_pingpong; do
   [ -x "$bdir/bin/$p" ] || { echo "run_loop: $bdir/bin/$p not built (cmake --build $bdir)" >&2; exit 2; }
 done
 tmp="$(mktemp -d)"
@@ -31,7 +33,7 @@ row() { awk -F'|' -v k="$1" 'index($2, k) { gsub(/ /, "", $5); print $5; exit }'
 dp_median="$(row 'ddsperf')"
 cy_median="$(row 'cyclone->cyclone')"
 fa_median="$(row 'fastdds->fastdds')"
-echo "RTT medians [us]: ddsperf $dp_median, adapter cyclone $cy_median, adapter fastdds $fa_median"
+echo "RTT medians [us]: ddsperf (round trip) $dp_median, adapter cyclone $cy_median, adapter fastdds $fa_median"
 
 echo
 echo "== 2. lockstep speed, case ii 20 s on Cyclone"
@@ -44,13 +46,18 @@ processes:
   controller: {extra_args: [--loop-path, thread]}
   plant: {extra_args: [--loop-path, thread]}
 YAML
+echo "-- back-to-back round trips: raw_cyclone_pingpong -n 20000 --rate 1000000"
+"$bdir/bin/raw_cyclone_pingpong" -n 20000 --rate 1000000 | tee "$tmp/b2b.txt" || true
+b2b_median="$(awk '/^RESULT /{ for (i = 2; i <= NF; i++) { split($i, kv, "="); if (kv[1] == "median_us") print kv[2] } }' "$tmp/b2b.txt")"
 lockstep() {  # name experiment
   "$bdir/bin/dcalnet" launch "$2" --mode lockstep --dds cyclone --out "$tmp/$1" --no-figures --no-progress \
     > "$tmp/$1.log" 2>&1 || { echo "run_loop: lockstep $1 failed:"; tail -5 "$tmp/$1.log"; return 0; }
   local rate
   rate="$(json "$tmp/$1/launcher.json" "round(20000 / j['run_s'])")"
   echo "RESULT lockstep path=$1 steps_per_s=$rate ddsperf_bound_per_s=$(python3 -c "print(round(1e6 / $dp_median))") \
-ratio=$(python3 -c "print(round($rate / (1e6 / $dp_median), 3))")"
+ratio=$(python3 -c "print(round($rate / (1e6 / $dp_median), 3))") \
+b2b_bound_per_s=$(python3 -c "print(round(1e6 / ${b2b_median:-nan}))" 2>/dev/null || echo nan) \
+b2b_ratio=$(python3 -c "print(round($rate / (1e6 / ${b2b_median:-nan}), 3))" 2>/dev/null || echo nan)"
 }
 lockstep callback "$top/deploy/experiments/case2-dcal.yaml"
 lockstep thread "$tmp/lockstep-thread.yaml"
