@@ -11,7 +11,8 @@
 // The pinger (this process) spawns itself as the ponger (--role pong) with posix_spawn and reaps it
 // whatever happens. Two delivery paths, neither with a thread hand-off inside the adapter:
 //   listener  the ponger echoes every ping from the driver's listener thread (on_data); the
-//             pinger stamps the echo in its listener (steady clock);
+//             pinger stamps the echo in its listener (steady clock), and its main thread looks
+//             for it at the next ping's time (woken by the echo only if it is later than that);
 //   waitset   the ponger's main thread blocks in wait_take() and echoes; the pinger's main thread
 //             writes, blocks in wait_take() and stamps the echo when it returns (so its own
 //             wake-up is in the RTT, as in a service loop).
@@ -242,6 +243,7 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
   std::condition_variable cv;
   std::uint64_t want = kStopSeq;  // the seq whose echo we wait for
   bool got = false;
+  bool waiting = false;  // the main thread waits for the echo (listener path): wake it
   std::int64_t recv_ns = 0;
   std::atomic<bool> probe_echo{false};
   auto on_echo = [&](const dds::JointStateMsg& s) {
@@ -254,7 +256,7 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
     if (s.seq == want && !got) {
       got = true;
       recv_ns = t;
-      cv.notify_one();
+      if (waiting) cv.notify_one();
     }
   };
   if (!waitset) r->on_data(on_echo);
@@ -322,8 +324,14 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
       echoed = got;
       t1 = recv_ns;
     } else if (sent) {
+      // Listener path: sleep to the next ping's time and look then; only an echo later than that
+      // wakes this thread (as ddsperf's pinger, which hands nothing to another thread). Waking it
+      // for every echo cost ~30 us of median RTT here (raw_cyclone_pingpong, same run).
+      sleep_until_ns(std::max(next + period_ns, t0));
       std::unique_lock lk(m);
-      echoed = cv.wait_for(lk, timeout, [&] { return got; });
+      waiting = true;
+      echoed = cv.wait_until(lk, Clock::time_point(std::chrono::nanoseconds(t0)) + timeout, [&] { return got; });
+      waiting = false;
       t1 = recv_ns;
     }
     if (i >= warmup) {
