@@ -326,7 +326,8 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
     } else if (sent) {
       // Listener path: sleep to the next ping's time and look then; only an echo later than that
       // wakes this thread (as ddsperf's pinger, which hands nothing to another thread). Waking it
-      // for every echo cost ~30 us of median RTT here (raw_cyclone_pingpong, same run).
+      // for every echo was in the round trips' way: raw_cyclone_pingpong's median went from
+      // 168-174 to 141-143 us without it (ddsperf 143-147; SCHED_FIFO on a loaded 2-core machine).
       sleep_until_ns(std::max(next + period_ns, t0));
       std::unique_lock lk(m);
       waiting = true;
