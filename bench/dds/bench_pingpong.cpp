@@ -11,8 +11,7 @@
 // The pinger (this process) spawns itself as the ponger (--role pong) with posix_spawn and reaps it
 // whatever happens. Two delivery paths, neither with a thread hand-off inside the adapter:
 //   listener  the ponger echoes every ping from the driver's listener thread (on_data); the
-//             pinger stamps the echo in its listener (steady clock), and its main thread looks
-//             for it at the next ping's time (woken by the echo only if it is later than that);
+//             pinger stamps the echo in its listener (steady clock);
 //   waitset   the ponger's main thread blocks in wait_take() and echoes; the pinger's main thread
 //             writes, blocks in wait_take() and stamps the echo when it returns (so its own
 //             wake-up is in the RTT, as in a service loop).
@@ -243,7 +242,6 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
   std::condition_variable cv;
   std::uint64_t want = kStopSeq;  // the seq whose echo we wait for
   bool got = false;
-  bool waiting = false;  // the main thread waits for the echo (listener path): wake it
   std::int64_t recv_ns = 0;
   std::atomic<bool> probe_echo{false};
   auto on_echo = [&](const dds::JointStateMsg& s) {
@@ -256,7 +254,7 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
     if (s.seq == want && !got) {
       got = true;
       recv_ns = t;
-      if (waiting) cv.notify_one();
+      cv.notify_one();
     }
   };
   if (!waitset) r->on_data(on_echo);
@@ -324,15 +322,8 @@ Result run_ping(dds::Backend ping_b, dds::Backend pong_b, int domain, const std:
       echoed = got;
       t1 = recv_ns;
     } else if (sent) {
-      // Listener path: sleep to the next ping's time and look then; only an echo later than that
-      // wakes this thread (as ddsperf's pinger, which hands nothing to another thread). Waking it
-      // for every echo was in the round trips' way: raw_cyclone_pingpong's median went from
-      // 168-174 to 141-143 us without it (ddsperf 143-147; SCHED_FIFO on a loaded 2-core machine).
-      sleep_until_ns(std::max(next + period_ns, t0));
       std::unique_lock lk(m);
-      waiting = true;
-      echoed = cv.wait_until(lk, Clock::time_point(std::chrono::nanoseconds(t0)) + timeout, [&] { return got; });
-      waiting = false;
+      echoed = cv.wait_for(lk, timeout, [&] { return got; });
       t1 = recv_ns;
     }
     if (i >= warmup) {

@@ -11,8 +11,7 @@
 // generates for the default TransportConfig (loopback only). Two delivery paths, as in
 // bench_pingpong:
 //   listener  the ponger echoes every ping from its data-available listener (Cyclone's receive
-//             thread); the pinger stamps the echo in its listener, its main thread looks for it
-//             at the next ping's time (woken by the echo only if it is later than that);
+//             thread); the pinger stamps the echo in its listener and wakes its main thread;
 //   waitset   the ponger's main thread blocks on a waitset (read condition) and echoes; the
 //             pinger's main thread writes, blocks on its waitset and stamps the echo on return.
 // One ping in flight, sent on a 1/rate schedule; pings before the first echo are not timed.
@@ -176,7 +175,6 @@ struct Ping {  // as Pong
   std::condition_variable cv;
   std::uint64_t want = kStop;
   bool got = false;
-  bool waiting = false;  // the main thread waits for the echo (listener path): wake it
   std::int64_t t1 = 0;
   std::atomic<bool> probe_echo{false};
   ~Ping() { dds_sample_free(&m, &dcalnet_msg_JointState_desc, DDS_FREE_CONTENTS); }
@@ -190,7 +188,7 @@ struct Ping {  // as Pong
     if (m.seq == want && !got) {
       got = true;
       t1 = t;
-      if (waiting) cv.notify_one();
+      cv.notify_one();
     }
   }
 };
@@ -203,10 +201,6 @@ void ping_on_data(dds_entity_t r, void* arg) {
     const std::int64_t t = now_ns();
     if (si.valid_data) p->echo(t);
   }
-}
-
-timespec to_timespec(std::int64_t t_ns) {
-  return timespec{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
 }
 
 double quantile(const std::vector<double>& v, double q) {  // nearest rank, v sorted
@@ -290,7 +284,7 @@ int main(int argc, char** argv) {
     const auto period = static_cast<std::int64_t>(std::llround(1e9 / rate));
     std::int64_t next = now_ns();
     for (int i = 0; i < warmup + n; ++i) {
-      const timespec ts = to_timespec(next);
+      timespec ts{static_cast<time_t>(next / 1'000'000'000), static_cast<long>(next % 1'000'000'000)};
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
       }
       {
@@ -307,15 +301,8 @@ int main(int argc, char** argv) {
         take_echoes(std::chrono::milliseconds(timeout_ms), [&] { return ping.got; });
         echoed = ping.got;
       } else {
-        // As bench_pingpong: look at the next ping's time, woken only by a later echo.
-        const timespec at = to_timespec(std::max(next + period, t0));
-        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) == EINTR) {
-        }
         std::unique_lock lk(ping.mu);
-        ping.waiting = true;
-        echoed = ping.cv.wait_until(lk, Clock::time_point(std::chrono::nanoseconds(t0)) +
-                                            std::chrono::milliseconds(timeout_ms), [&] { return ping.got; });
-        ping.waiting = false;
+        echoed = ping.cv.wait_for(lk, std::chrono::milliseconds(timeout_ms), [&] { return ping.got; });
       }
       if (i >= warmup) {
         if (echoed) rtt.push_back(static_cast<double>(ping.t1 - t0) * 1e-3);

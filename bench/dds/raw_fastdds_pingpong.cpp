@@ -7,9 +7,8 @@
 // JointState type of idl/dcalnet.idl (fastddsgen), 84 B with n = 2; reliable keep-last-1,
 // volatile, DataSharing off, 100 ms writer heartbeat; one UDPv4 transport whitelisted to
 // 127.0.0.1 with unicast discovery to it (loopback only). The ponger (a child process) echoes
-// each ping from its listener; the pinger stamps the echo in its listener (steady clock) and its
-// main thread looks for it at the next ping's time (woken only by a later echo); one ping in
-// flight, sent on a 1/rate schedule; pings before the first echo are not timed.
+// each ping from its listener; the pinger stamps the echo in its listener (steady clock), one
+// ping in flight, sent on a 1/rate schedule; pings before the first echo are not timed.
 // Prints one "RESULT pair=fastdds-raw ..." line.
 #include <signal.h>
 #include <spawn.h>
@@ -129,7 +128,6 @@ struct Ping final : fdds::DataReaderListener {
   std::condition_variable cv;
   unsigned long long want = kStop;
   bool got = false;
-  bool waiting = false;  // the main thread waits for the echo: wake it
   std::int64_t t1 = 0;
   std::atomic<bool> probe_echo{false};
   void on_data_available(fdds::DataReader* r) override {
@@ -145,7 +143,7 @@ struct Ping final : fdds::DataReaderListener {
       if (m.seq() == want && !got) {
         got = true;
         t1 = t;
-        if (waiting) cv.notify_one();
+        cv.notify_one();
       }
     }
   }
@@ -235,16 +233,8 @@ int main(int argc, char** argv) {
       m.seq(static_cast<unsigned long long>(i));
       const std::int64_t t0 = now_ns();
       node.w->write(&m);
-      // As bench_pingpong's listener path: look at the next ping's time, woken only by a later echo.
-      const std::int64_t at_ns = std::max(next + period, t0);
-      const timespec at{static_cast<time_t>(at_ns / 1'000'000'000), static_cast<long>(at_ns % 1'000'000'000)};
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) == EINTR) {
-      }
       std::unique_lock lk(ping.mu);
-      ping.waiting = true;
-      const bool echoed = ping.cv.wait_until(lk, Clock::time_point(std::chrono::nanoseconds(t0)) +
-                                                     std::chrono::milliseconds(timeout_ms), [&] { return ping.got; });
-      ping.waiting = false;
+      const bool echoed = ping.cv.wait_for(lk, std::chrono::milliseconds(timeout_ms), [&] { return ping.got; });
       if (i >= warmup) {
         if (echoed) rtt.push_back(static_cast<double>(ping.t1 - t0) * 1e-3);
         else ++lost;
