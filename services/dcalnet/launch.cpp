@@ -178,57 +178,9 @@ int run(const LaunchArgs& a) {
                                          f.velocity.filename().string(), f.theta.filename().string());
     };
   }
-  // Isolation (services/hosts/isolation.hpp): before anything is made, listen on the domains; another
-  // run there → refuse (2), or with --isolate take the next free pair. With --hosts the services are
-  // in namespaces this root-namespace listen cannot hear: not checked (README).
-  std::optional<hosts::IsolationResult> iso;
-  if (a.hosts.empty()) {
-    std::optional<experiment::Experiment> e;
-    try {
-      e = launcher::resolve(o);
-    } catch (const std::exception&) {
-      // bad input: run_launch below reports it (file, key, value) with exit 2
-    }
-    if (e) {
-      try {
-        iso = hosts::check_isolation(*e, a.isolate);
-      } catch (const std::exception& err) {
-        spdlog::error("launch: cannot listen on domains {}/{} for other runs: {}", e->control_domain,
-                      e->telemetry_domain, err.what());
-        return kExitBadInput;
-      }
-      if (iso->refused) {
-        if (!iso->seen.empty())
-          spdlog::info("launch: first heard another run {:.2f} s into the listen", iso->seen.front().heard_after_s);
-        spdlog::error("launch: {}", iso->message);
-        return kExitBadInput;
-      }
-      if (a.isolate) {
-        o.control_domain = iso->control;
-        o.telemetry_domain = iso->telemetry;
-        std::printf("domains: control %d, telemetry %d\n", iso->control, iso->telemetry);
-        std::fflush(stdout);
-      }
-      spdlog::info("launch: no other run on domains {}/{} (listened {:.1f} s)", iso->control, iso->telemetry,
-                   iso->listened_s);
-      o.extend_report = [iso = *iso, isolate = a.isolate](nlohmann::json& j) {
-        nlohmann::json seen = nlohmann::json::array();
-        for (const auto& f : iso.seen)
-          seen.push_back({{"experiment", f.experiment}, {"experiment_id", f.experiment_id}, {"service", f.service},
-                          {"pid", f.pid}, {"domain", f.domain}, {"heard_after_s", f.heard_after_s}});
-        j["isolation"] = {{"mode", isolate ? "isolate" : "refuse"},
-                          {"requested", {{"control", iso.requested_control}, {"telemetry", iso.requested_telemetry}}},
-                          {"domains", {{"control", iso.control}, {"telemetry", iso.telemetry}}},
-                          {"listened_s", iso.listened_s},
-                          {"busy_seen", seen}};
-      };
-    }
-  } else if (a.isolate) {
-    spdlog::error("launch: --isolate with --hosts: the namespace hosts cannot be listened to before they exist");
-    return kExitBadInput;
-  }
   // --hosts: the services run on the hosts of that file (namespaces made and removed around the
-  // run, services/hosts/hosted_launch.hpp).
+  // run, services/hosts/hosted_launch.hpp). They come up first: the isolation check listens where
+  // the launcher will run, inside its host.
   std::unique_ptr<hosts::HostedLaunch> hosted;
   if (!a.hosts.empty()) {
     try {
@@ -241,6 +193,60 @@ int run(const LaunchArgs& a) {
     }
     hosted->install(o);
   }
+  // Isolation (services/hosts/isolation.hpp): before any run folder or service is made, listen on
+  // the domains; another run there → refuse (2), or with --isolate take the next free pair. With
+  // --hosts in the launcher's host: fresh namespaces are this launch's own (nothing to hear); the
+  // hosts of a `dcalnet hosts up` may carry another launch, which is refused like any other.
+  std::optional<hosts::IsolationResult> iso;
+  {
+    std::optional<experiment::Experiment> e;
+    try {
+      e = launcher::resolve(o);
+    } catch (const std::exception&) {
+      // bad input: run_launch below reports it (file, key, value) with exit 2
+    }
+    if (e) {
+      try {
+        iso = hosted ? hosted->check_isolation(*e, a.isolate) : hosts::check_isolation(*e, a.isolate);
+      } catch (const std::exception& err) {
+        spdlog::error("launch: cannot listen on domains {}/{} for other runs: {}", e->control_domain,
+                      e->telemetry_domain, err.what());
+        return kExitBadInput;
+      }
+      if (iso->refused) {
+        if (!iso->seen.empty())
+          spdlog::info("launch: first heard another run {:.2f} s into the listen", iso->seen.front().heard_after_s);
+        spdlog::error("launch: {}{}", iso->message,
+                      hosted && hosted->deployment().attached()
+                          ? " (it runs on the hosts of `dcalnet hosts up " + a.hosts +
+                                "`; without them up, each launch --hosts makes namespaces of its own)"
+                          : std::string());
+        return kExitBadInput;
+      }
+      if (a.isolate) {
+        o.control_domain = iso->control;
+        o.telemetry_domain = iso->telemetry;
+        std::printf("domains: control %d, telemetry %d\n", iso->control, iso->telemetry);
+        std::fflush(stdout);
+      }
+      spdlog::info("launch: no other run on domains {}/{} (listened {:.1f} s{})", iso->control, iso->telemetry,
+                   iso->listened_s, hosted && hosted->deployment().netns() ? ", in the launcher's host" : "");
+      auto prev_report = o.extend_report;
+      o.extend_report = [iso = *iso, isolate = a.isolate, prev_report](nlohmann::json& j) {
+        if (prev_report) prev_report(j);
+        nlohmann::json seen = nlohmann::json::array();
+        for (const auto& f : iso.seen)
+          seen.push_back({{"experiment", f.experiment}, {"experiment_id", f.experiment_id}, {"service", f.service},
+                          {"pid", f.pid}, {"domain", f.domain}, {"heard_after_s", f.heard_after_s}});
+        j["isolation"] = {{"mode", isolate ? "isolate" : "refuse"},
+                          {"requested", {{"control", iso.requested_control}, {"telemetry", iso.requested_telemetry}}},
+                          {"domains", {{"control", iso.control}, {"telemetry", iso.telemetry}}},
+                          {"listened_s", iso.listened_s},
+                          {"busy_seen", seen}};
+      };
+    }
+  }
+  if (hosted) hosted->start_wire();
   // Every launch: the experiment's fault schedule and the degraded rule (services/hosts/run_hooks.hpp).
   hosts::RunHooks hooks(hosted ? hosted->wire() : nullptr);
   hooks.install(o);

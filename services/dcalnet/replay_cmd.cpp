@@ -83,7 +83,9 @@ int run(const Options& o) {
     where.qos_file = t.qos_file;
     where.control_domain = t.control_domain;
     where.telemetry_domain = t.telemetry_domain;
-    if (const auto iso = hosts::check_isolation(where, false); iso.refused) {
+    const std::string remedy =
+        "replay onto free domains: --control-domain C --telemetry-domain T, or an --experiment whose domains are free";
+    if (const auto iso = hosts::check_isolation(where, false, hosts::kIsolationListen, remedy); iso.refused) {
       spdlog::error("replay: {}", iso.message);
       return kExitBadInput;
     }

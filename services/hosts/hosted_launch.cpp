@@ -2,10 +2,14 @@
 
 #include <spdlog/spdlog.h>
 
+#include <exception>
 #include <fstream>
+#include <optional>
+#include <thread>
 
 #include "hosts/ssh.hpp"
 #include "hosts/tool.hpp"
+#include "hosts/transport_profile.hpp"
 #include "loop/links.hpp"
 
 namespace dcalnet::hosts {
@@ -19,8 +23,29 @@ HostedLaunch::HostedLaunch(const fs::path& hosts_file, const UpOptions& up) : fi
   if (dep_->netns()) {
     spdlog::info("hosts: {} namespace hosts of {} {} (switch {})", file_.hosts.size(), file_.source.string(),
                  dep_->attached() ? "(already up: used as they are)" : "up", dep_->plan().switch_ns);
-    wire_ = std::make_unique<WireFaults>(dep_->plan());
   }
+}
+
+IsolationResult HostedLaunch::check_isolation(const experiment::Experiment& e, bool isolate) {
+  if (!dep_->netns()) return hosts::check_isolation(e, isolate);  // the launcher's host is this machine
+  // In a thread of its own inside the launcher's host: what the launcher's participants will hear.
+  std::optional<IsolationResult> r;
+  std::exception_ptr error;
+  std::thread t([&] {
+    try {
+      enter_namespace(dep_->namespace_of(dep_->host_of("launcher").name));
+      r = hosts::check_isolation(e, isolate);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  t.join();
+  if (error) std::rethrow_exception(error);
+  return *r;
+}
+
+void HostedLaunch::start_wire() {
+  if (dep_->netns() && !wire_) wire_ = std::make_unique<WireFaults>(dep_->plan());
 }
 
 HostedLaunch::~HostedLaunch() {
@@ -39,6 +64,21 @@ void HostedLaunch::adjust(experiment::Experiment& e) {
     if (const Host* h = file_.host_of(p.name)) p.host = h->name;
   if (dep_->netns()) e.transport_file = dep_->transport_file(dep_->host_of("launcher").name);
   e_ = e;
+  std::lock_guard lk(m_);
+  if (wire_ && !flows_added_) {  // resolve() may adjust more than once: count each flow once
+    for (const auto& [role, domain] : {std::pair{"control", e.control_domain}, std::pair{"telemetry", e.telemetry_domain}})
+      for (const auto& from : file_.hosts)
+        for (const auto& to : file_.hosts) {
+          if (from.name == to.name) continue;
+          FlowSpec f{data_flow_name(role, from.name, to.name), from.name, to.name, 0, 65535, kMinDataUdpLen, {}};
+          // RTPS port mapping: participant p of domain d gets its user unicast traffic on
+          // 7411 + 250 d + 2 p; its metatraffic (discovery) goes to the even ports in between.
+          for (int p = 0; p < transport_profile(file_, to.name).max_participants_per_host; ++p)
+            f.dports.push_back(static_cast<std::uint16_t>(7411 + 250 * domain + 2 * p));
+          wire_->add_flow(f);
+        }
+    flows_added_ = true;
+  }
 }
 
 fs::path HostedLaunch::host_experiment(const fs::path& run_experiment, const Host& h) {
@@ -97,7 +137,13 @@ json HostedLaunch::report() {
       json flows = json::object();
       for (const auto& [name, c] : wire_->flows())
         flows[name] = {{"sent", c.sent}, {"delivered", c.delivered}, {"dropped", c.dropped()}};
-      r["wire"] = {{"ports", ports}, {"flows", flows}};
+      std::map<std::string, std::string> where;
+      for (const auto& [svc, host] : placement.items()) where[svc] = host.get<std::string>();
+      json network = json(nullptr);
+      if (!run_dir_.empty() && fs::exists(run_dir_ / "network.json"))
+        network = json::parse(std::ifstream(run_dir_ / "network.json"), nullptr, false);
+      r["wire"] = {{"ports", ports}, {"flows", flows}, {"data_min_udp_len", kMinDataUdpLen},
+                   {"reliable", reliable_wire_report(flows, network, where)}};
     } catch (const std::exception& e) {
       r["wire"] = {{"problem", e.what()}};
     }
@@ -109,7 +155,11 @@ void HostedLaunch::install(launcher::LaunchOptions& o) {
   o.adjust_experiment = [this](experiment::Experiment& e) { adjust(e); };
   o.wrap_spawn = [this](launcher::SupervisedSpec& s, const experiment::ProcessSpec& p) { wrap(s, p); };
   o.before_dds = [this] { dep_->enter_launcher_host(); };
-  o.extend_report = [this](json& j) { j["hosts"] = report(); };
+  auto prev_report = o.extend_report;
+  o.extend_report = [this, prev_report](json& j) {
+    if (prev_report) prev_report(j);
+    j["hosts"] = report();
+  };
 }
 
 }  // namespace dcalnet::hosts

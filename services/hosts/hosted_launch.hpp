@@ -25,6 +25,7 @@
 #include "hosts/deployment.hpp"
 #include "hosts/wire_faults.hpp"
 #include "hosts/hosts_file.hpp"
+#include "hosts/isolation.hpp"
 #include "launcher/launcher.hpp"
 
 namespace dcalnet::hosts {
@@ -40,8 +41,16 @@ class HostedLaunch {
   /// Installs the hooks above into `o` (this object must outlive the launch).
   void install(launcher::LaunchOptions& o);
 
+  /// The launch's isolation check (isolation.hpp) where the launcher will run: inside its namespace
+  /// host, with `e` (adjusted: the launcher host's transport profile). Fresh namespaces hear
+  /// nothing; hosts of a `dcalnet hosts up` that another launch already uses hear that launch.
+  IsolationResult check_isolation(const experiment::Experiment& e, bool isolate);
+  /// Installs the wire-fault table in the switch (namespace hosts; after check_isolation: on hosts
+  /// another launch uses, that would replace its table and counters).
+  void start_wire();
+
   const Deployment& deployment() const { return *dep_; }
-  /// The wire faults of namespace hosts (null for ssh hosts): RunHooks acts on them.
+  /// The wire faults of namespace hosts (null for ssh hosts, and before start_wire()): RunHooks acts on them.
   WireFaults* wire() const { return wire_.get(); }
 
  private:
@@ -55,6 +64,7 @@ class HostedLaunch {
   std::unique_ptr<WireFaults> wire_;
   experiment::Experiment e_;  ///< as adjusted (placement, faults, thresholds)
   std::filesystem::path run_dir_;
+  bool flows_added_ = false;
   std::mutex m_;
 };
 

@@ -92,7 +92,8 @@ std::string describe_all(const std::vector<ForeignExperiment>& v) {
 }
 }  // namespace
 
-IsolationResult check_isolation(const experiment::Experiment& e, bool isolate, std::chrono::milliseconds window) {
+IsolationResult check_isolation(const experiment::Experiment& e, bool isolate, std::chrono::milliseconds window,
+                                const std::string& remedy) {
   IsolationResult r;
   r.requested_control = e.control_domain;
   r.requested_telemetry = e.telemetry_domain;
@@ -113,9 +114,8 @@ IsolationResult check_isolation(const experiment::Experiment& e, bool isolate, s
       r.refused = true;
       r.message = "domains " + std::to_string(c) + "/" + std::to_string(t) + " (control/telemetry) are in use by " +
                   describe_all(others) +
-                  " — refusing to start next to it (another run's samples would mix with this one's): give this "
-                  "run other domains (domains: in the experiment, --control-domain/--telemetry-domain) or "
-                  "--isolate to take the next free pair";
+                  " — refusing to start next to it (another run's samples would mix with this one's): " +
+                  (remedy.empty() ? std::string(kLaunchRemedy) : remedy);
       r.seen = std::move(others);
       return r;
     }

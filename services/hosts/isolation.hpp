@@ -51,9 +51,16 @@ struct IsolationResult {
   std::vector<ForeignExperiment> seen;  ///< everything seen on the pairs that were busy
   double listened_s = 0.0;
 };
+/// What a refused `dcalnet launch` can do instead (the end of its refusal message).
+inline constexpr const char* kLaunchRemedy =
+    "give this run other domains (domains: in the experiment, --control-domain/--telemetry-domain) or "
+    "--isolate to take the next free pair";
 /// The check for `e` (its domains as resolved): refuse, or with `isolate` pick the next free pair
-/// (refused when kIsolationTries pairs are all busy or beyond experiment::kMaxDomainId).
+/// (refused when kIsolationTries pairs are all busy or beyond experiment::kMaxDomainId). `remedy`
+/// ends the refusal message: what the refused command can do instead (default kLaunchRemedy;
+/// another command names its own options).
 IsolationResult check_isolation(const experiment::Experiment& e, bool isolate,
-                                std::chrono::milliseconds window = kIsolationListen);
+                                std::chrono::milliseconds window = kIsolationListen,
+                                const std::string& remedy = {});
 
 }  // namespace dcalnet::hosts

@@ -186,9 +186,11 @@ void WireFaults::add_flow(const FlowSpec& f) {
   if (f.name.empty() || f.name.find_first_of("\" :") != std::string::npos)
     throw HostsError("wire flow: name = '" + f.name + "': a plain word");
   if (flows_.count(f.name)) throw HostsError("wire flow: name = '" + f.name + "': counted already");
-  if (f.dport_lo > f.dport_hi) throw HostsError("wire flow " + f.name + ": dport range is empty");
-  std::string m = "iifname " + q(a.port) + " oifname " + q(b.port) + " udp dport " + std::to_string(f.dport_lo) +
-                  "-" + std::to_string(f.dport_hi);
+  if (f.dports.empty() && f.dport_lo > f.dport_hi) throw HostsError("wire flow " + f.name + ": dport range is empty");
+  std::string ports;
+  for (const auto port : f.dports) ports += (ports.empty() ? "" : ", ") + std::to_string(port);
+  std::string m = "iifname " + q(a.port) + " oifname " + q(b.port) + " udp dport " +
+                  (f.dports.empty() ? std::to_string(f.dport_lo) + "-" + std::to_string(f.dport_hi) : "{ " + ports + " }");
   if (f.min_udp_len > 0) m += " udp length >= " + std::to_string(f.min_udp_len);
   nft("add rule " + std::string(kTable) + " account_in " + m + " counter comment " + q("flow:" + f.name + ":in") +
       "\nadd rule " + std::string(kTable) + " account_out " + m + " counter comment " + q("flow:" + f.name + ":out") +
@@ -244,6 +246,57 @@ std::map<std::string, PortCounters> WireFaults::ports() {
     }
   }
   return m;
+}
+
+std::string data_flow_name(const std::string& domain_role, const std::string& from, const std::string& to) {
+  return domain_role + "/" + from + ">" + to;
+}
+
+json reliable_wire_report(const json& flows, const json& network, const std::map<std::string, std::string>& placement) {
+  struct Topic {
+    const char* name;
+    const char* writer;
+    const char* reader;
+    const char* link;  ///< network.json links.<link>: the reader's sequence-number accounting
+  };
+  // The reliable control-domain topics of the loop: each is the only data on its (writer host →
+  // reader host) flow of the control domain (the rest there is acknowledgements and heartbeats,
+  // below the data size; the table stays on control-host, experiment control comes from the
+  // launcher's host). The telemetry-domain flows mix several topics: their frames are in `flows`.
+  constexpr Topic kTopics[] = {{"dcalnet/joint_state", "plant", "controller", "state"},
+                               {"dcalnet/torque_command", "controller", "plant", "command"}};
+  json out = json::array();
+  for (const auto& t : kTopics) {
+    const auto w = placement.find(t.writer), r = placement.find(t.reader);
+    if (w == placement.end() || r == placement.end() || w->second == r->second) continue;  // not on the wire
+    json j = {{"topic", t.name}, {"writer", t.writer}, {"reader", t.reader}, {"from", w->second}, {"to", r->second}};
+    const std::string flow = data_flow_name("control", w->second, r->second);
+    const json* f = flows.is_object() && flows.contains(flow) ? &flows.at(flow) : nullptr;
+    const json* l = network.is_object() && network.contains("links") && network["links"].is_object() &&
+                            network["links"].contains(t.link) && network["links"][t.link].is_object()
+                        ? &network["links"][t.link]
+                        : nullptr;
+    j["flow"] = flow;
+    j["wire_sent"] = f ? f->value("sent", json(nullptr)) : json(nullptr);
+    j["wire_dropped"] = f ? f->value("dropped", json(nullptr)) : json(nullptr);
+    if (l && l->contains("delivered") && l->contains("lost")) {
+      const auto delivered = (*l)["delivered"].get<std::uint64_t>(), lost = (*l)["lost"].get<std::uint64_t>();
+      j["written"] = delivered + lost;  // every seq the reader accounts for: received or missing
+      j["app_lost"] = lost;
+    } else {
+      j["written"] = j["app_lost"] = nullptr;
+    }
+    // Repairs: data frames on the flow beyond one per sample written (a vendor packing several
+    // retransmissions into one frame makes this a lower bound).
+    if (f && !j["written"].is_null()) {
+      const auto sent = f->at("sent").get<std::uint64_t>(), written = j["written"].get<std::uint64_t>();
+      j["repairs"] = sent > written ? sent - written : 0;
+    } else {
+      j["repairs"] = nullptr;
+    }
+    out.push_back(j);
+  }
+  return out;
 }
 
 }  // namespace dcalnet::hosts

@@ -22,6 +22,7 @@
 // The counters are read back at any time and kept after the fault is removed.
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,11 +60,14 @@ struct PortCounters {
 /// difference is what the faults dropped). `dport_lo..dport_hi` selects DDS ports (RTPS port
 /// mapping: user unicast traffic of domain d, participant p, goes to 7411 + 250·d + 2·p);
 /// `min_udp_len` (UDP header included) separates data frames from heartbeats and acknowledgements.
+/// `dports`, when not empty, replaces the range: exactly those ports (the user ports of every
+/// participant index of a host, 7411 + 250·d + 2·p, without the metatraffic ports between them).
 struct FlowSpec {
   std::string name;
   std::string from, to;
   std::uint16_t dport_lo = 0, dport_hi = 65535;
   std::uint32_t min_udp_len = 0;
+  std::vector<std::uint16_t> dports;
 };
 struct FlowCounters {
   std::uint64_t sent = 0;       ///< frames that entered the switch
@@ -105,5 +109,22 @@ class WireFaults {
   std::map<int, WireCounters> final_;
   std::map<std::string, FlowSpec> flows_;
 };
+
+/// Frames of at least this UDP length (header included) are data frames: a DDS sample of the
+/// loop's topics is >= 140 bytes on the wire on both vendors; a HEARTBEAT, ACKNACK or GAP without
+/// data <= 100 (RTPS header 20, INFO_DST 16, one submessage <= 60, UDP 8).
+inline constexpr std::uint32_t kMinDataUdpLen = 120;
+
+/// The name of the flow counted from host `from` to host `to` on a domain ("control" or
+/// "telemetry"): every data frame (>= kMinDataUdpLen) to the user ports of `to`'s participants.
+std::string data_flow_name(const std::string& domain_role, const std::string& from, const std::string& to);
+
+/// launcher.json hosts.wire.reliable: per reliable control-domain topic whose writer and reader
+/// are on different hosts, {topic, writer, reader, from, to, flow, wire_sent, wire_dropped (data
+/// frames, nftables), written and app_lost (the reader's link statistics in network.json:
+/// delivered + lost, lost), repairs (wire_sent − written, 0 if below)}; null where a figure is
+/// missing. `flows` is hosts.wire.flows, `placement` service → host.
+nlohmann::json reliable_wire_report(const nlohmann::json& flows, const nlohmann::json& network,
+                                    const std::map<std::string, std::string>& placement);
 
 }  // namespace dcalnet::hosts

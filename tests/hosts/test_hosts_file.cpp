@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "hosts/wire_faults.hpp"
 #include "hosts/hosts_file.hpp"
 #include "hosts/hosts_kind.hpp"
 #include "hosts/netns.hpp"
@@ -238,3 +239,30 @@ TEST(Tool, QuotesForTheShellAndReportsFailures) {
 }
 
 }  // namespace
+
+// launcher.json hosts.wire.reliable (hosted_launch.hpp): per reliable control-domain topic that
+// crosses the wire, the switch's data frames next to the reader's own accounting.
+TEST(ReliableWireReport, PutsTheWireCountersNextToWhatTheReaderLost) {
+  using nlohmann::json;
+  const json flows = {{"control/plant-host>control-host", {{"sent", 8400}, {"delivered", 7980}, {"dropped", 420}}},
+                      {"control/control-host>plant-host", {{"sent", 7990}, {"delivered", 7590}, {"dropped", 400}}}};
+  const json network = {{"links", {{"state", {{"delivered", 7620}, {"lost", 380}}},
+                                   {"command", {{"delivered", 7700}, {"lost", 300}}}}}};
+  const std::map<std::string, std::string> where{{"plant", "plant-host"}, {"controller", "control-host"}};
+  const json r = reliable_wire_report(flows, network, where);
+  ASSERT_EQ(r.size(), 2u) << r.dump();
+  EXPECT_EQ(r[0].at("topic"), "dcalnet/joint_state");
+  EXPECT_EQ(r[0].at("wire_dropped"), 420);
+  EXPECT_EQ(r[0].at("written"), 8000);   // delivered + lost
+  EXPECT_EQ(r[0].at("app_lost"), 380);
+  EXPECT_EQ(r[0].at("repairs"), 400);    // 8400 data frames for 8000 samples
+  EXPECT_EQ(r[1].at("topic"), "dcalnet/torque_command");
+  EXPECT_EQ(r[1].at("repairs"), 0) << "fewer frames than samples (packed): no negative repairs";
+  // On one host the topic never crosses the wire: not reported.
+  EXPECT_TRUE(reliable_wire_report(flows, network, {{"plant", "h"}, {"controller", "h"}}).empty());
+  // Without network.json the reader's figures are null, not zero.
+  const json n = reliable_wire_report(flows, json(nullptr), where);
+  EXPECT_TRUE(n[0].at("app_lost").is_null());
+  EXPECT_TRUE(n[0].at("repairs").is_null());
+  EXPECT_EQ(n[0].at("wire_sent"), 8400);
+}

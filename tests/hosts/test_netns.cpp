@@ -332,8 +332,10 @@ TEST_F(Wire, APartitionCutsAHostOffBothWaysUntilRemoved) {
 }
 
 TEST_F(Wire, AFlowCountsItsFramesInAndOutOfTheSwitchBySizeAndPort) {
-  wire_->add_flow({"big", "a", "b", 7400, 7420, 8 + 100});  // UDP length >= 108: payloads of 100+
-  wire_->add_flow({"all_ab", "a", "b", 0, 65535, 0});
+  wire_->add_flow({"big", "a", "b", 7400, 7420, 8 + 100, {}});  // UDP length >= 108: payloads of 100+
+  wire_->add_flow({"all_ab", "a", "b", 0, 65535, 0, {}});
+  // A port list (the user ports of a host's participants, 7411 + 2p) counts those ports only.
+  wire_->add_flow({"listed", "a", "b", 0, 0, 0, {7411, 7413}});
   WireFault f;
   f.kind = WireFault::Kind::Burst;
   f.host = "a";
@@ -351,9 +353,10 @@ TEST_F(Wire, AFlowCountsItsFramesInAndOutOfTheSwitchBySizeAndPort) {
   EXPECT_EQ(fl.at("big").sent, 100u);
   EXPECT_EQ(fl.at("big").dropped(), 25u) << "one frame in four";
   EXPECT_EQ(fl.at("all_ab").sent, 250u);
+  EXPECT_EQ(fl.at("listed").sent, 200u) << "7411 only: the 50 frames to 9000 are not on the list";
   EXPECT_EQ(fl.at("all_ab").delivered, static_cast<std::uint64_t>(got));
-  EXPECT_THROW(wire_->add_flow({"big", "a", "b", 0, 1, 0}), HostsError) << "a name is counted once";
-  EXPECT_THROW(wire_->add_flow({"x", "a", "nowhere", 0, 1, 0}), HostsError);
+  EXPECT_THROW(wire_->add_flow({"big", "a", "b", 0, 1, 0, {}}), HostsError) << "a name is counted once";
+  EXPECT_THROW(wire_->add_flow({"x", "a", "nowhere", 0, 1, 0, {}}), HostsError);
 }
 
 TEST_F(Wire, BadFaultsAreRefusedNamingTheField) {

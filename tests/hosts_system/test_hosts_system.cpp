@@ -10,7 +10,11 @@
 //    at t = 3 s of an 8 s case ii run: controller killed / hung 1 s → the plant enters its safe
 //    hold within its configured periods (plant.safe_hold_after) and the loop resumes; planner
 //    killed → the controller keeps running on the table it holds; monitor restarted → its record
-//    is complete or the gap is reported; the plant's host partitioned 1 s → safe hold, resumes.
+//    is complete or the gap is reported; the plant's host partitioned 1 s → safe hold, resumes;
+//    5 % random wire loss at the plant's host → launcher.json reports per reliable topic the wire
+//    drops, the repairs and what the application still lost.
+//  - Two launches --hosts of one hosts file: each in namespaces of its own; on the hosts of a
+//    `dcalnet hosts up` the second refuses (exit 2), naming the first.
 // Every test checks that the launch left no namespace behind.
 #include <gtest/gtest.h>
 
@@ -324,6 +328,127 @@ TEST_F(HostsTest, APartitionOfThePlantsHostPutsItInSafeHoldAndTheLoopResumes) {
   std::printf("[ fault partition ] outage %s periods, safe hold %s, wire dropped %s of %s frames\n",
               p.at("longest_outage_steps").dump().c_str(), p.at("safe_hold_steps").dump().c_str(),
               f.at("wire").at("dropped").dump().c_str(), f.at("wire").at("seen").dump().c_str());
+}
+
+// Random wire loss of 5 % at the plant's host, in a realtime run: launcher.json
+// hosts.wire.reliable gives, per reliable control-domain topic crossing the wire, the data frames
+// the switch counted and dropped, the repairs, and what the reader's link statistics still lost.
+// (The exact best-effort identity, 20 000 samples, is test_wire_loss.cpp's.)
+TEST_F(HostsTest, WireLossAtThePlantsHostIsReportedAsWireDropsRepairsAndWhatTheApplicationLost) {
+  const HostedRun r =
+      fault_run("loss", "  - {at: 1.0, duration: 6.0, kind: loss, rate: 0.05, target: host:plant-host}\n", "");
+  ASSERT_FALSE(r.launcher.is_null()) << r.log;
+  // 5 % of the frames at plant-host is no reason to stop the loop (the plant answers from its hold).
+  EXPECT_TRUE(r.status.ok() || r.status.code == 4) << r.status.text() << "\n" << r.log;
+  const json& f = r.launcher.at("faults").at(0);
+  EXPECT_EQ(f.at("how"), "wire");
+  // Over 6 s the rule sees > 20 000 frames (1 kHz state, command and truth alone): σ of the
+  // fraction < 0.2 %, so the issue's ± 1 % is > 5σ.
+  EXPECT_GT(f.at("wire").at("seen").get<std::uint64_t>(), 20000u) << f.dump();
+  EXPECT_NEAR(f.at("wire").at("fraction").get<double>(), 0.05, 0.01) << f.dump();
+  const json& rel = r.launcher.at("hosts").at("wire").at("reliable");
+  ASSERT_EQ(rel.size(), 2u) << rel.dump();
+  for (const auto& t : rel) {
+    SCOPED_TRACE(t.dump());
+    const auto sent = t.at("wire_sent").get<std::uint64_t>(), dropped = t.at("wire_dropped").get<std::uint64_t>();
+    const auto written = t.at("written").get<std::uint64_t>(), lost = t.at("app_lost").get<std::uint64_t>();
+    // 1 kHz for 8 s: thousands of samples, each at least one data frame on the wire.
+    EXPECT_GT(written, 4000u);
+    EXPECT_GE(sent, written - lost) << "a sample the reader got crossed the switch";
+    EXPECT_LE(dropped, sent);
+    // 5 % of ~6000 frames in the window: hundreds dropped (> 100 is > 10σ below the mean of ~300).
+    EXPECT_GT(dropped, 100u);
+    // Reliable: the reader loses no more than the wire dropped (a drop is repaired, or superseded
+    // by a newer sample in the keep-last-1 history, then lost) ...
+    EXPECT_LE(lost, dropped);
+    // ... and the writer did repair: data frames beyond one per sample.
+    EXPECT_GT(t.at("repairs").get<std::uint64_t>(), 0u);
+    std::printf("[ fault loss ] %s %s -> %s: written %llu, wire %llu data frames, %llu dropped, repairs %llu, "
+                "app lost %llu\n",
+                t.at("topic").get<std::string>().c_str(), t.at("from").get<std::string>().c_str(),
+                t.at("to").get<std::string>().c_str(), static_cast<unsigned long long>(written),
+                static_cast<unsigned long long>(sent), static_cast<unsigned long long>(dropped),
+                static_cast<unsigned long long>(t.at("repairs").get<std::uint64_t>()),
+                static_cast<unsigned long long>(lost));
+  }
+  std::printf("[ fault loss ] rule: dropped %s of %s frames at plant-host (%.3f %%)\n",
+              f.at("wire").at("dropped").dump().c_str(), f.at("wire").at("seen").dump().c_str(),
+              100.0 * f.at("wire").at("fraction").get<double>());
+}
+
+// ---- two launches --hosts at once ------------------------------------------------------------
+
+// Without a `dcalnet hosts up`, each launch --hosts makes namespaces of its own (named by its
+// PID): a second one of the same hosts file runs beside the first and never touches its hosts.
+TEST_F(HostsTest, ASecondHostedLaunchRunsInNamespacesOfItsOwnAndLeavesTheFirstsAlone) {
+  const fs::path dir = fresh_dir("hosts-two-launches");
+  const KeepOnFailure keep(dir);
+  const fs::path scen = write_scenario(dir, "case2", 12.0);
+  const fs::path exp_a = write_experiment(dir, {"two-a", scen, "dcal", "realtime", "cyclone", 50, "robot_id: 1\n"});
+  const fs::path exp_b = write_experiment(dir, {"two-b", scen, "dcal", "lockstep", "cyclone", 50, "robot_id: 2\n"});
+  const std::vector<std::string> hosted{"--hosts", hosts_file().string(), "--timeout", "240", "--stall-timeout", "60"};
+  Launch a(exp_a, dir / "a", hosted);
+  ASSERT_TRUE(a.wait_for_log("services Ready", 120s)) << a.log_text();
+  const auto ns_a = namespaces_of(a.pid());
+  ASSERT_EQ(ns_a.size(), 4u) << "three hosts and the switch";
+  std::vector<std::string> extra = hosted;
+  extra.insert(extra.end(), {"--duration", "1"});
+  Launch b(exp_b, dir / "b", extra);
+  const auto sb = b.wait(240s);
+  ASSERT_TRUE(sb) << b.log_text();
+  EXPECT_EQ(sb->code, 0) << sb->text() << "\n" << b.log_text();
+  EXPECT_EQ(namespaces_of(b.pid()).size(), 0u) << "B removed its own namespaces";
+  const json jb = read_json(dir / "b/launcher.json");
+  EXPECT_NE(jb.at("hosts").at("switch"), "dcalnet-" + std::to_string(a.pid()) + "-switch");
+  EXPECT_TRUE(jb.at("isolation").at("busy_seen").empty()) << "B's own namespaces carry nobody else";
+  // A is still running on its hosts: none of them was touched.
+  const bool a_running = !a.child().status();
+  if (a_running) {
+    EXPECT_EQ(namespaces_of(a.pid()), ns_a);
+  }
+  const auto sa = a.wait(240s);
+  ASSERT_TRUE(sa) << a.log_text();
+  // A is realtime on a machine that also ran B: a degraded outcome (4) is load, not B's doing.
+  EXPECT_TRUE(sa->ok() || sa->code == 4) << sa->text() << "\n" << a.log_text();
+  const json ja = read_json(dir / "a/launcher.json");
+  EXPECT_EQ(ja.at("plant_t_last").get<double>() > 11.0, true) << "A ran to its end";
+  EXPECT_TRUE(a_running) << "A ended before B: the overlap this test needs did not happen";
+}
+
+// On the hosts of a `dcalnet hosts up` both launches would share one network: the second one
+// hears the first in its launcher's host and refuses (exit 2), naming it, before it touches the
+// switch (its wire table, the first's counters and faults).
+TEST_F(HostsTest, ASecondLaunchOnHostsAnotherLaunchUsesRefusesNamingIt) {
+  const fs::path dir = fresh_dir("hosts-attached-twice");
+  const KeepOnFailure keep(dir);
+  const fs::path scen = write_scenario(dir, "case2", 10.0);
+  const fs::path exp_a = write_experiment(dir, {"shared-a", scen, "dcal", "realtime", "cyclone", 50, "robot_id: 1\n"});
+  const fs::path exp_b = write_experiment(dir, {"shared-b", scen, "dcal", "realtime", "cyclone", 50, "robot_id: 2\n"});
+  const std::string cli = (bin_dir() / "dcalnet").string();
+  ASSERT_EQ(std::system((cli + " hosts up " + hosts_file().string() + " > /dev/null 2>&1").c_str()), 0);
+  struct Down {
+    std::string cmd;
+    ~Down() { [[maybe_unused]] const int rc = std::system(cmd.c_str()); }
+  } down{cli + " hosts down " + hosts_file().string() + " > /dev/null 2>&1"};
+  const std::vector<std::string> hosted{"--hosts", hosts_file().string(), "--timeout", "240", "--stall-timeout", "60"};
+  Launch a(exp_a, dir / "a", hosted);
+  ASSERT_TRUE(a.wait_for_log("services Ready", 120s)) << a.log_text();
+  Launch b(exp_b, dir / "b", hosted);
+  const auto sb = b.wait(120s);
+  ASSERT_TRUE(sb) << b.log_text();
+  EXPECT_EQ(sb->code, 2) << sb->text() << "\n" << b.log_text();
+  const std::string lb = b.log_text();
+  EXPECT_NE(lb.find("experiment 'shared-a'"), std::string::npos) << lb;
+  EXPECT_NE(lb.find("pid "), std::string::npos) << lb;
+  EXPECT_NE(lb.find("hosts up"), std::string::npos) << lb;
+  EXPECT_FALSE(fs::exists(dir / "b")) << "B made its run folder";
+  const auto sa = a.wait(240s);
+  ASSERT_TRUE(sa) << a.log_text();
+  EXPECT_TRUE(sa->ok() || sa->code == 4) << sa->text() << "\n" << a.log_text();
+  // A's wire table was never replaced: its per-port counters cover the whole run.
+  const json ja = read_json(dir / "a/launcher.json");
+  EXPECT_GT(ja.at("hosts").at("wire").at("ports").at("plant-host").at("udp_frames_sent").get<long>(), 9000)
+      << "10 s of 1 kHz joint_state alone";
 }
 
 TEST_F(HostsTest, ARealtimeWireFaultWithoutNamespaceHostsIsBadInput) {

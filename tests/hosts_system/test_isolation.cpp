@@ -5,10 +5,13 @@
 //     untouched: it completes and its record equals `dcalnet sim --experiment` byte for byte;
 //   - with --isolate the second launch takes the next free pair, says so on its first output line
 //     and in launcher.json, and both runs complete with records equal to their in-process runs;
-//   - a launch next to its own stopped run starts as before.
+//   - a launch next to its own stopped run starts as before;
+//   - a `dcalnet replay` onto a running experiment's domains refuses, naming it, and its message
+//     names replay's own way out (--control-domain/--telemetry-domain), not launch's --isolate.
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <string>
 
 #include "experiment/experiment.hpp"
@@ -64,6 +67,24 @@ TEST(Isolation, ASecondExperimentOnTheSameDomainsRefusesAndTheFirstIsUntouched) 
   EXPECT_NE(lb.find("on domain 12"), std::string::npos) << lb;  // 120 or 121
   EXPECT_FALSE(fs::exists(dir / "b")) << "B made its run folder";  // nothing started
   EXPECT_TRUE(children_of(b.pid()).empty());
+
+  // A replay onto A's domains refuses too, and says what replay can do instead (it has no
+  // --isolate): other domains by its own options.
+  {
+    write_file(dir / "empty.mcap", "");  // never read: the listen comes first
+    const std::string cmd = (bin_dir() / "dcalnet").string() + " replay " + (dir / "empty.mcap").string() +
+                            " --experiment " + exp_a.string() + " 2>&1; echo \"exit=$?\"";
+    std::string out;
+    if (FILE* p = ::popen(cmd.c_str(), "r")) {
+      char buf[4096];
+      for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+      ::pclose(p);
+    }
+    EXPECT_NE(out.find("exit=2"), std::string::npos) << out;
+    EXPECT_NE(out.find("experiment 'iso-a'"), std::string::npos) << out;
+    EXPECT_NE(out.find("replay onto free domains: --control-domain C --telemetry-domain T"), std::string::npos) << out;
+    EXPECT_EQ(out.find("--isolate"), std::string::npos) << "replay has no --isolate\n" << out;
+  }
 
   const auto sa = a.wait(240s);
   ASSERT_TRUE(sa) << a.log_text();

@@ -36,10 +36,8 @@ constexpr int kSamples = 20000;    ///< the issue's 20 000 samples
 constexpr double kRate = 0.05;     ///< the issue's 5 %
 constexpr double kTolerance = 0.01;  ///< the issue's ± 1 % (binomial σ over 20 000 at 5 %: 0.15 %)
 constexpr int kDomain = 7;         ///< any: the namespaces are private to this test
-/// Frames of a JointStateMsg sample (UDP 8 + RTPS 20 + INFO_DST/INFO_TS + DATA 24 + ~80 bytes of
-/// payload) are ≥ 140 bytes on both vendors; a HEARTBEAT, ACKNACK or GAP frame without data is
-/// ≤ 100 (RTPS 20 + INFO_DST 16 + one submessage ≤ 60). 120 separates them.
-constexpr std::uint32_t kMinDataUdpLen = 120;
+/// Data frames vs acknowledgements/heartbeats: the launcher's own threshold (wire_faults.hpp).
+using hosts::kMinDataUdpLen;
 /// 4 kHz: 5 s of writing, well inside the test's time and far below what a receiving socket
 /// buffer holds between two reads (the reader takes in the data handler).
 constexpr int kPeriodUs = 250;
@@ -88,9 +86,9 @@ TEST_P(WireLoss, FivePercentAtThePlantsHostIsWhatTheReaderLosesAndWhatTheSwitchC
   auto d = hosts::Deployment::up(hosts::load_hosts(source_dir() / "deploy/hosts/netns-3.yaml"), up);
   hosts::WireFaults wire(d->plan());
   // The data direction, and (reliable) the reader's acknowledgements back to the writer.
-  wire.add_flow({"data", "plant-host", "ops-host", user_port(kDomain), user_port(kDomain), kMinDataUdpLen});
-  wire.add_flow({"all", "plant-host", "ops-host", user_port(kDomain), user_port(kDomain), 0});
-  wire.add_flow({"back", "ops-host", "plant-host", user_port(kDomain), user_port(kDomain), 0});
+  wire.add_flow({"data", "plant-host", "ops-host", user_port(kDomain), user_port(kDomain), kMinDataUdpLen, {}});
+  wire.add_flow({"all", "plant-host", "ops-host", user_port(kDomain), user_port(kDomain), 0, {}});
+  wire.add_flow({"back", "ops-host", "plant-host", user_port(kDomain), user_port(kDomain), 0, {}});
   // The experiment's fault entry, placed as a launch places it.
   linkemu::FaultSpec f;
   f.kind = linkemu::FaultSpec::Kind::Loss;
