@@ -80,11 +80,9 @@ HostedRun run_hosted(const fs::path& exp, const fs::path& run, std::vector<std::
 
 /// A string member ("" if absent or not a string).
 std::string text_of(const json& j, const char* key) {
-  if (!j.is_object()) return "";
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_string()) return "";
-  const std::string* v = it->get_ptr<const std::string*>();
-  return v ? *v : std::string();
+  if (!j.is_object() || !j.contains(key)) return "";
+  const json& v = j.at(key);
+  return v.is_string() ? v.get<std::string>() : std::string();
 }
 
 int restarts_of(const json& launcher, const std::string& name) {
@@ -365,8 +363,8 @@ TEST_F(HostsTest, WireLossAtThePlantsHostIsReportedAsWireDropsRepairsAndWhatTheA
     EXPECT_GT(t.at("repairs").get<std::uint64_t>(), 0u);
     std::printf("[ fault loss ] %s %s -> %s: written %llu, wire %llu data frames, %llu dropped, repairs %llu, "
                 "app lost %llu\n",
-                t.at("topic").get<std::string>().c_str(), t.at("from").get<std::string>().c_str(),
-                t.at("to").get<std::string>().c_str(), static_cast<unsigned long long>(written),
+                t.at("topic").dump().c_str(), t.at("from").dump().c_str(), t.at("to").dump().c_str(),
+                static_cast<unsigned long long>(written),
                 static_cast<unsigned long long>(sent), static_cast<unsigned long long>(dropped),
                 static_cast<unsigned long long>(t.at("repairs").get<std::uint64_t>()),
                 static_cast<unsigned long long>(lost));
@@ -399,7 +397,7 @@ TEST_F(HostsTest, ASecondHostedLaunchRunsInNamespacesOfItsOwnAndLeavesTheFirstsA
   EXPECT_EQ(sb->code, 0) << sb->text() << "\n" << b.log_text();
   EXPECT_EQ(namespaces_of(b.pid()).size(), 0u) << "B removed its own namespaces";
   const json jb = read_json(dir / "b/launcher.json");
-  EXPECT_NE(jb.at("hosts").at("switch"), "dcalnet-" + std::to_string(a.pid()) + "-switch");
+  EXPECT_NE(jb.at("hosts").at("switch").dump(), "\"dcalnet-" + std::to_string(a.pid()) + "-switch\"");
   EXPECT_TRUE(jb.at("isolation").at("busy_seen").empty()) << "B's own namespaces carry nobody else";
   // A is still running on its hosts: none of them was touched.
   const bool a_running = !a.child().status();
@@ -411,7 +409,7 @@ TEST_F(HostsTest, ASecondHostedLaunchRunsInNamespacesOfItsOwnAndLeavesTheFirstsA
   // A is realtime on a machine that also ran B: a degraded outcome (4) is load, not B's doing.
   EXPECT_TRUE(sa->ok() || sa->code == 4) << sa->text() << "\n" << a.log_text();
   const json ja = read_json(dir / "a/launcher.json");
-  EXPECT_EQ(ja.at("plant_t_last").get<double>() > 11.0, true) << "A ran to its end";
+  EXPECT_GT(ja.at("plant_t_last").get<double>(), 11.0) << "A ran to its end (12 s)";
   EXPECT_TRUE(a_running) << "A ended before B: the overlap this test needs did not happen";
 }
 
