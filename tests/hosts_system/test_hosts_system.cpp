@@ -333,8 +333,8 @@ TEST_F(HostsTest, APartitionOfThePlantsHostPutsItInSafeHoldAndTheLoopResumes) {
 // the switch counted and dropped, the repairs, and what the reader's link statistics still lost.
 // (The exact best-effort identity, 20 000 samples, is test_wire_loss.cpp's.)
 TEST_F(HostsTest, WireLossAtThePlantsHostIsReportedAsWireDropsRepairsAndWhatTheApplicationLost) {
-  const HostedRun r =
-      fault_run("loss", "  - {at: 1.0, duration: 6.0, kind: loss, rate: 0.05, target: host:plant-host}\n", "");
+  // target: plant = at the plant's host (plant-host, where it is alone).
+  const HostedRun r = fault_run("loss", "  - {at: 1.0, duration: 6.0, kind: loss, rate: 0.05, target: plant}\n", "");
   ASSERT_FALSE(r.launcher.is_null()) << r.log;
   // 5 % of the frames at plant-host is no reason to stop the loop (the plant answers from its hold).
   EXPECT_TRUE(r.status.ok() || r.status.code == 4) << r.status.text() << "\n" << r.log;
@@ -356,11 +356,15 @@ TEST_F(HostsTest, WireLossAtThePlantsHostIsReportedAsWireDropsRepairsAndWhatTheA
     EXPECT_LE(dropped, sent);
     // 5 % of ~6000 frames in the window: hundreds dropped (> 100 is > 10σ below the mean of ~300).
     EXPECT_GT(dropped, 100u);
-    // Reliable: the reader loses no more than the wire dropped (a drop is repaired, or superseded
-    // by a newer sample in the keep-last-1 history, then lost) ...
+    // Reliable: the reader loses no more than the wire dropped ...
     EXPECT_LE(lost, dropped);
-    // ... and the writer did repair: data frames beyond one per sample.
-    EXPECT_GT(t.at("repairs").get<std::uint64_t>(), 0u);
+    // ... and every dropped data frame was sent again (a repair) or is a sample the reader lost:
+    // one sample per frame, so delivered samples (written − lost) <= frames delivered (sent −
+    // dropped). With the loop's keep-last-1 profiles at 1 kHz a newer sample has replaced a lost
+    // one before the reader's NACK comes back (the writer answers with a GAP): the repairs are 0
+    // and every drop is a loss — measured, not assumed (test_wire_loss shows the repairs of a
+    // keep-last-1000 topic).
+    EXPECT_GE(t.at("repairs").get<std::uint64_t>() + lost, dropped);
     std::printf("[ fault loss ] %s %s -> %s: written %llu, wire %llu data frames, %llu dropped, repairs %llu, "
                 "app lost %llu\n",
                 t.at("topic").dump().c_str(), t.at("from").dump().c_str(), t.at("to").dump().c_str(),
