@@ -373,6 +373,14 @@ TEST_F(HostsTest, WireLossAtThePlantsHostIsReportedAsWireDropsRepairsAndWhatTheA
                 static_cast<unsigned long long>(t.at("repairs").get<std::uint64_t>()),
                 static_cast<unsigned long long>(lost));
   }
+  // The telemetry flow the plant's truth and applied torque share (with its heartbeats and stats):
+  // printed beside what the monitor missed of them.
+  const json& tf = r.launcher.at("hosts").at("wire").at("flows").at("telemetry/plant-host>ops-host");
+  std::printf("[ fault loss ] telemetry plant-host -> ops-host: %s data frames, %s dropped; monitor missed truth %s, "
+              "applied %s\n",
+              tf.at("sent").dump().c_str(), tf.at("dropped").dump().c_str(),
+              r.network.at("monitor").at("truth_missing").dump().c_str(),
+              r.network.at("monitor").at("applied_missing").dump().c_str());
   std::printf("[ fault loss ] rule: dropped %s of %s frames at plant-host (%.3f %%)\n",
               f.at("wire").at("dropped").dump().c_str(), f.at("wire").at("seen").dump().c_str(),
               100.0 * f.at("wire").at("fraction").get<double>());

@@ -19,7 +19,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <thread>
+#include <tuple>
 
 #include "hosts/deployment.hpp"
 #include "hosts/fault_runner.hpp"
@@ -44,7 +46,7 @@ constexpr int kPeriodUs = 250;
 
 std::uint16_t user_port(int domain) { return static_cast<std::uint16_t>(7411 + 250 * domain); }
 
-class WireLoss : public ::testing::TestWithParam<std::tuple<const char*, const char*>> {
+class WireLoss : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {
  protected:
   void SetUp() override {
     if (::geteuid() != 0) GTEST_SKIP() << "namespace hosts need root";
@@ -162,11 +164,10 @@ TEST_P(WireLoss, FivePercentAtThePlantsHostIsWhatTheReaderLosesAndWhatTheSwitchC
 }
 
 INSTANTIATE_TEST_SUITE_P(VendorsAndQos, WireLoss,
-                         ::testing::Combine(::testing::Values("cyclone", "fastdds"),
-                                            ::testing::Values("telemetry", "truth")),
+                         ::testing::Combine(::testing::Values(std::string("cyclone"), std::string("fastdds")),
+                                            ::testing::Values(std::string("telemetry"), std::string("truth"))),
                          [](const auto& p) {
-                           return std::string(std::get<0>(p.param)) + "_" +
-                                  (std::string(std::get<1>(p.param)) == "telemetry" ? "best_effort" : "reliable");
+                           return std::get<0>(p.param) + "_" + (std::get<1>(p.param) == "telemetry" ? "best_effort" : "reliable");
                          });
 
 }  // namespace
