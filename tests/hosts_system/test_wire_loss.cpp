@@ -10,7 +10,7 @@
 //  - best-effort (QoS `telemetry`): one DATA frame per sample and nothing else on that port, so the
 //    identity is exact: frames sent on the flow = samples written, and the samples the reader
 //    missed = the frames the switch dropped on that flow; the loss fraction is 5 % ± 1 %.
-//  - reliable (QoS `truth`, keep-last 1000: the plant's truth and applied torque): the report
+//  - reliable (QoS `truth`, keep-last 1000, at 1 kHz as the plant writes its truth): the report
 //    gives the data frames dropped on the wire, the repairs (data frames sent on the flow − samples
 //    written) and what the reader still lost; the identities that must hold are asserted.
 // Both vendors. The figures are printed and written to <test-runs>/wire-loss-<vendor>-<qos>.json.
@@ -19,8 +19,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 #include <tuple>
 
 #include "hosts/deployment.hpp"
@@ -40,9 +42,12 @@ constexpr double kTolerance = 0.01;  ///< the issue's ± 1 % (binomial σ over 2
 constexpr int kDomain = 7;         ///< any: the namespaces are private to this test
 /// Data frames vs acknowledgements/heartbeats: the launcher's own threshold (wire_faults.hpp).
 using hosts::kMinDataUdpLen;
-/// 4 kHz: 5 s of writing, well inside the test's time and far below what a receiving socket
-/// buffer holds between two reads (the reader takes in the data handler).
-constexpr int kPeriodUs = 250;
+/// Best-effort at 4 kHz: 5 s of writing. Reliable at 1 kHz, the rate the `truth` profile is sized
+/// for (keep-last 1000 = 1 s of history for the repairs): at 4 kHz (250 ms of history) Cyclone was
+/// seen to lose more samples than the wire and the kernels dropped (1169 lost, 1093 dropped on the
+/// wire, 0 socket-buffer drops, load 13) — its reader let go of samples waiting behind a gap.
+constexpr int kBestEffortPeriodUs = 250;
+constexpr int kReliablePeriodUs = 1000;
 
 std::uint16_t user_port(int domain) { return static_cast<std::uint16_t>(7411 + 250 * domain); }
 
@@ -53,22 +58,48 @@ class WireLoss : public ::testing::TestWithParam<std::tuple<std::string, std::st
   }
 };
 
+/// A namespace's kernel UDP counters (/proc/net/snmp is per network namespace): datagrams a full
+/// socket buffer dropped on receive, and sends that failed — losses that are not the wire's.
+struct UdpErrors {
+  std::uint64_t rcvbuf = 0, sndbuf = 0;
+};
+UdpErrors udp_errors(const std::string& ns) {
+  const std::string snmp = hosts::check_tool({"ip", "netns", "exec", ns, "cat", "/proc/net/snmp"});
+  std::istringstream in(snmp);
+  std::vector<std::string> names, values;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("Udp: ", 0) != 0) continue;
+    std::istringstream f(line.substr(5));
+    std::vector<std::string>& v = names.empty() ? names : values;
+    for (std::string w; f >> w;) v.push_back(w);
+  }
+  UdpErrors e;
+  for (std::size_t i = 0; i < names.size() && i < values.size(); ++i) {
+    if (names[i] == "RcvbufErrors") e.rcvbuf = std::stoull(values[i]);
+    if (names[i] == "SndbufErrors") e.sndbuf = std::stoull(values[i]);
+  }
+  return e;
+}
+
 struct PeerRun {
   json pub, sub;
   std::string log;
 };
 
-PeerRun exchange(const hosts::Deployment& d, const std::string& vendor, const std::string& profile) {
+PeerRun exchange(const hosts::Deployment& d, const std::string& vendor, const std::string& profile, int period_us) {
   const fs::path peer = DCALNET_WIRE_PEER;
   const std::string qos = (source_dir() / "deploy/qos/dcalnet.yaml").string();
+  // The reader's "matched" cue to the writer (both namespaces share the file system).
+  const fs::path ready = fresh_dir("wire-loss-" + vendor + "-" + profile) / "reader.matched";
   const auto argv = [&](const char* role, const std::string& host, double seconds) {
     return d.command_for(host == "plant-host" ? "plant" : "monitor",
                          {peer.string(), role, vendor, std::to_string(kDomain), d.transport_file(host).string(), qos,
-                          profile, std::to_string(kSamples), std::to_string(kPeriodUs), std::to_string(seconds)});
+                          profile, std::to_string(kSamples), std::to_string(period_us), std::to_string(seconds),
+                          ready.string()});
   };
   hosts::ToolResult sub;
-  std::thread t([&] { sub = hosts::run_tool(argv("sub", "ops-host", 60)); });
-  const hosts::ToolResult pub = hosts::run_tool(argv("pub", "plant-host", 30));
+  std::thread t([&] { sub = hosts::run_tool(argv("sub", "ops-host", 90)); });
+  const hosts::ToolResult pub = hosts::run_tool(argv("pub", "plant-host", 60));
   t.join();
   PeerRun r;
   r.log = "pub: " + pub.out + pub.err + "\nsub: " + sub.out + sub.err;
@@ -102,7 +133,11 @@ TEST_P(WireLoss, FivePercentAtThePlantsHostIsWhatTheReaderLosesAndWhatTheSwitchC
   where.host_exists = [&](const std::string& h) { return d->plan().find(h) != nullptr; };
   const int id = wire.add(hosts::to_wire_fault(f, where));
 
-  const PeerRun r = exchange(*d, vendor, profile);
+  const UdpErrors reader0 = udp_errors(d->namespace_of("ops-host")), writer0 = udp_errors(d->namespace_of("plant-host"));
+  const PeerRun r = exchange(*d, vendor, profile, reliable ? kReliablePeriodUs : kBestEffortPeriodUs);
+  const UdpErrors reader1 = udp_errors(d->namespace_of("ops-host")), writer1 = udp_errors(d->namespace_of("plant-host"));
+  // Losses off the wire: the reader host's full socket buffers, the writer host's failed sends.
+  const std::uint64_t kernel_lost = (reader1.rcvbuf - reader0.rcvbuf) + (writer1.sndbuf - writer0.sndbuf);
   const auto fl = wire.flows();
   const hosts::WireCounters fc = wire.remove(id);
   ASSERT_TRUE(r.pub.is_object() && r.sub.is_object()) << r.log;
@@ -123,16 +158,19 @@ TEST_P(WireLoss, FivePercentAtThePlantsHostIsWhatTheReaderLosesAndWhatTheSwitchC
                                  {"frames_sent", fl.at("all").sent}, {"frames_dropped", fl.at("all").dropped()},
                                  {"back_frames_sent", fl.at("back").sent}, {"back_frames_dropped", fl.at("back").dropped()},
                                  {"fault_seen", fc.seen}, {"fault_dropped", fc.dropped}}},
+                       {"kernel", {{"reader_rcvbuf_errors", reader1.rcvbuf - reader0.rcvbuf},
+                                   {"writer_sndbuf_errors", writer1.sndbuf - writer0.sndbuf}}},
                        {"repairs", repairs}};
   write_file(fs::path(DCALNET_TEST_RUNS_DIR) / ("wire-loss-" + vendor + "-" + profile + ".json"), report.dump(2) + "\n");
   std::printf("[ wire loss %-7s %-9s ] written %llu, app lost %llu (%.3f %%); wire: data frames %llu sent, %llu "
-              "dropped; acks back %llu sent, %llu dropped; repairs %llu; fault dropped %llu of %llu\n",
+              "dropped; acks back %llu sent, %llu dropped; repairs %llu; fault dropped %llu of %llu; kernel buffer "
+              "drops %llu\n",
               vendor.c_str(), profile.c_str(), static_cast<unsigned long long>(written),
               static_cast<unsigned long long>(app_lost), 100.0 * static_cast<double>(app_lost) / static_cast<double>(written),
               static_cast<unsigned long long>(data.sent), static_cast<unsigned long long>(data.dropped()),
               static_cast<unsigned long long>(fl.at("back").sent), static_cast<unsigned long long>(fl.at("back").dropped()),
               static_cast<unsigned long long>(repairs), static_cast<unsigned long long>(fc.dropped),
-              static_cast<unsigned long long>(fc.seen));
+              static_cast<unsigned long long>(fc.seen), static_cast<unsigned long long>(kernel_lost));
 
   // Every counted frame was also seen by the fault (it acts on everything plant-host sends and
   // receives), and a flow never delivers more than entered the switch.
@@ -144,8 +182,9 @@ TEST_P(WireLoss, FivePercentAtThePlantsHostIsWhatTheReaderLosesAndWhatTheSwitchC
     // One frame per sample and nothing else on the reader's user port.
     EXPECT_EQ(data.sent, written) << "frames on the flow ≠ samples written";
     EXPECT_EQ(fl.at("all").sent, data.sent) << "a frame below the data size on a best-effort flow";
-    // The identity: what the application missed is exactly what the switch dropped.
-    EXPECT_EQ(app_lost, data.dropped());
+    // The identity: what the application missed is exactly what the switch dropped (plus what a
+    // full socket buffer dropped in the reader's kernel: 0 unless the machine starves the reader).
+    EXPECT_EQ(app_lost, data.dropped() + kernel_lost);
     EXPECT_NEAR(static_cast<double>(app_lost) / static_cast<double>(written), kRate, kTolerance);
     // The rule's own rate over every frame it saw (discovery included): the same ± 1 %.
     EXPECT_NEAR(fc.fraction(), kRate, kTolerance);
@@ -154,7 +193,8 @@ TEST_P(WireLoss, FivePercentAtThePlantsHostIsWhatTheReaderLosesAndWhatTheSwitchC
     // in the writer's history first, which is then what the application lost. So the reader never
     // loses more than the wire dropped, every drop was repaired or lost, and there were repairs.
     ASSERT_GT(data.dropped(), 0u) << "5 % of 20 000 frames: some must have been dropped";
-    EXPECT_LE(app_lost, data.dropped());
+    // Each lost sample had a frame lost somewhere: on the wire or in a kernel's socket buffer.
+    EXPECT_LE(app_lost, data.dropped() + kernel_lost);
     EXPECT_GT(repairs, 0u);
     // The acknowledgements crossed the same faulty host: they were dropped too.
     EXPECT_GT(fl.at("back").sent, 0u);

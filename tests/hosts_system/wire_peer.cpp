@@ -2,12 +2,15 @@
 // namespace host (so it has participant index 0, and its user traffic goes to the RTPS port
 // 7411 + 250·domain), writing or reading numbered JointStateMsg samples on a topic of its own.
 //
-//   wire_peer ROLE VENDOR DOMAIN TRANSPORT_YAML QOS_FILE PROFILE N PERIOD_US SECONDS
-//     ROLE     pub: once a reader matched (and 0.5 s more, ENVIRONMENT.md pitfall 7: Fast DDS says
-//                   "matched" before the remote reader has), writes samples seq = 0 … N−1, one every
-//                   PERIOD_US µs, then (reliable) waits up to 10 s for their acknowledgement
-//              sub: reads until all N distinct seqs came, or 3 s passed without a sample after the
-//                   first one, or SECONDS passed
+//   wire_peer ROLE VENDOR DOMAIN TRANSPORT_YAML QOS_FILE PROFILE N PERIOD_US SECONDS READY_FILE
+//     ROLE     pub: once a reader matched and READY_FILE exists (the reader's side has matched too:
+//                   ENVIRONMENT.md pitfall 7, a writer can match well before the remote reader
+//                   does, and a volatile writer sends nothing to a reader not yet matched), writes
+//                   samples seq = 0 … N−1, one every PERIOD_US µs, then (reliable) waits up to 10 s
+//                   for their acknowledgement
+//              sub: creates READY_FILE once its reader matched the writer; reads until all N
+//                   distinct seqs came, or 3 s passed without a sample after the first one, or
+//                   SECONDS passed
 //     PROFILE  a profile of QOS_FILE (deploy/qos/dcalnet.yaml: `telemetry` is best-effort, `truth`
 //              the reliable keep-last 1000 of the plant's truth and applied torque)
 // The reader takes each sample in the driver's data handler as it arrives: its history never
@@ -18,6 +21,8 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -35,11 +40,13 @@ constexpr const char* kTopic = "dcalnet/wire_probe";
 }
 
 int main(int argc, char** argv) {
-  if (argc != 10) {
-    std::fprintf(stderr, "usage: wire_peer pub|sub VENDOR DOMAIN TRANSPORT_YAML QOS_FILE PROFILE N PERIOD_US SECONDS\n");
+  if (argc != 11) {
+    std::fprintf(stderr,
+                 "usage: wire_peer pub|sub VENDOR DOMAIN TRANSPORT_YAML QOS_FILE PROFILE N PERIOD_US SECONDS READY_FILE\n");
     return 2;
   }
   const std::string role = argv[1];
+  const std::filesystem::path ready = argv[10];
   const auto backend = dds::backend_from_string(argv[2]);
   int domain = 0, n = 0, period_us = 0;
   double seconds = 0;
@@ -64,11 +71,11 @@ int main(int argc, char** argv) {
   auto p = dds::Participant::create(*backend, domain, transport);
   if (role == "pub") {
     auto w = p->create_writer<dds::JointStateMsg>(kTopic, qos);
-    while (w->matched_readers() < 1 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    while ((w->matched_readers() < 1 || !std::filesystem::exists(ready)) && Clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     const int matched = w->matched_readers();
     int written = 0;
-    if (matched >= 1) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    if (matched >= 1 && std::filesystem::exists(ready)) {
       dds::JointStateMsg m;
       m.robot_id = 1;
       m.q.setConstant(2, 0.5);
@@ -111,6 +118,7 @@ int main(int argc, char** argv) {
   for (;;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     matched = std::max(matched, r->matched_writers());
+    if (matched >= 1 && !std::filesystem::exists(ready)) std::ofstream(ready) << "matched\n";
     std::lock_guard lk(mu);
     if (distinct == n || Clock::now() >= deadline) break;
     if (received > 0 && Clock::now() - last_at > std::chrono::seconds(3)) break;
