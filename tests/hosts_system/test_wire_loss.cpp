@@ -43,9 +43,7 @@ constexpr int kDomain = 7;         ///< any: the namespaces are private to this 
 /// Data frames vs acknowledgements/heartbeats: the launcher's own threshold (wire_faults.hpp).
 using hosts::kMinDataUdpLen;
 /// Best-effort at 4 kHz: 5 s of writing. Reliable at 1 kHz, the rate the `truth` profile is sized
-/// for (keep-last 1000 = 1 s of history for the repairs): at 4 kHz (250 ms of history) Cyclone was
-/// seen to lose more samples than the wire and the kernels dropped (1169 lost, 1093 dropped on the
-/// wire, 0 socket-buffer drops, load 13) — its reader let go of samples waiting behind a gap.
+/// for (keep-last 1000 = 1 s of history to repair from), as the plant writes its truth.
 constexpr int kBestEffortPeriodUs = 250;
 constexpr int kReliablePeriodUs = 1000;
 
@@ -160,7 +158,8 @@ TEST_P(WireLoss, FivePercentAtThePlantsHostIsWhatTheReaderLosesAndWhatTheSwitchC
                                  {"fault_seen", fc.seen}, {"fault_dropped", fc.dropped}}},
                        {"kernel", {{"reader_rcvbuf_errors", reader1.rcvbuf - reader0.rcvbuf},
                                    {"writer_sndbuf_errors", writer1.sndbuf - writer0.sndbuf}}},
-                       {"repairs", repairs}};
+                       {"repairs", repairs},
+                       {"reader", r.sub}};
   write_file(fs::path(DCALNET_TEST_RUNS_DIR) / ("wire-loss-" + vendor + "-" + profile + ".json"), report.dump(2) + "\n");
   std::printf("[ wire loss %-7s %-9s ] written %llu, app lost %llu (%.3f %%); wire: data frames %llu sent, %llu "
               "dropped; acks back %llu sent, %llu dropped; repairs %llu; fault dropped %llu of %llu; kernel buffer "

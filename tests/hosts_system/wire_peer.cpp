@@ -7,10 +7,11 @@
 //                   ENVIRONMENT.md pitfall 7, a writer can match well before the remote reader
 //                   does, and a volatile writer sends nothing to a reader not yet matched), writes
 //                   samples seq = 0 … N−1, one every PERIOD_US µs, then (reliable) waits up to 10 s
-//                   for their acknowledgement
+//                   for their acknowledgement; then creates READY_FILE.done
 //              sub: creates READY_FILE once its reader matched the writer; reads until all N
-//                   distinct seqs came, or 3 s passed without a sample after the first one, or
-//                   SECONDS passed
+//                   distinct seqs came, or 1 s after READY_FILE.done appeared (the writer is done:
+//                   a repair still in flight has had 1 s), or SECONDS passed — never on a silence
+//                   alone (a starved writer on a loaded machine is not a finished one)
 //     PROFILE  a profile of QOS_FILE (deploy/qos/dcalnet.yaml: `telemetry` is best-effort, `truth`
 //              the reliable keep-last 1000 of the plant's truth and applied torque)
 // The reader takes each sample in the driver's data handler as it arrives: its history never
@@ -24,6 +25,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -90,6 +92,7 @@ int main(int argc, char** argv) {
       }
       if (qos.reliability == dds::QosProfile::Reliability::Reliable) w->wait_for_acknowledgments(std::chrono::seconds(10));
     }
+    std::ofstream(ready.string() + ".done") << written << "\n";
     std::printf("{\"written\": %d, \"matched\": %d}\n", written, matched);
     std::fflush(stdout);
     w.reset();
@@ -100,11 +103,9 @@ int main(int argc, char** argv) {
   std::vector<std::uint8_t> seen(static_cast<std::size_t>(n), 0);
   long received = 0, distinct = 0, duplicates = 0, foreign = 0;
   long long first = -1, last = -1;
-  Clock::time_point last_at{};
   r->on_data([&](const dds::JointStateMsg& s) {
     std::lock_guard lk(mu);
     ++received;
-    last_at = Clock::now();
     if (s.seq >= static_cast<std::uint64_t>(n)) {
       ++foreign;
       return;
@@ -115,13 +116,15 @@ int main(int argc, char** argv) {
     else ++distinct;
   });
   int matched = 0;
+  std::optional<Clock::time_point> done_seen;
   for (;;) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     matched = std::max(matched, r->matched_writers());
     if (matched >= 1 && !std::filesystem::exists(ready)) std::ofstream(ready) << "matched\n";
     std::lock_guard lk(mu);
     if (distinct == n || Clock::now() >= deadline) break;
-    if (received > 0 && Clock::now() - last_at > std::chrono::seconds(3)) break;
+    if (!done_seen && std::filesystem::exists(ready.string() + ".done")) done_seen = Clock::now();
+    if (done_seen && Clock::now() - *done_seen > std::chrono::seconds(1)) break;
   }
   r->on_data(nullptr);
   std::lock_guard lk(mu);
