@@ -2,17 +2,22 @@
 // What `dcalnet launch EXP --hosts FILE` adds to a launch, through the launcher's hooks:
 //
 //   adjust_experiment  every process's `host` from the hosts file (the services read the
-//                      placement from it: lockstep fault windows are per host path), and the
-//                      launcher's own transport = its host's generated profile;
+//                      placement from it: lockstep fault windows are per host path), the
+//                      launcher's own transport = its host's generated profile, and (once the wire
+//                      is up) one data flow per domain and ordered host pair counted in the switch;
 //   wrap_spawn         each service runs on its host: `ip netns exec <ns> …` (namespace hosts) or
 //                      ssh (real machines), with an experiment file of its own whose transport is
 //                      its host's profile (<run>/hosts/<host>.experiment.yaml);
 //   before_dds         the launcher's thread moves into its host's namespace before it opens its
 //                      participants;
 //   extend_report      launcher.json gets "hosts" (placement, namespaces, wire counters per
-//                      port and per flow).
+//                      port and per flow, and `wire.reliable`: per reliable control-domain topic
+//                      crossing the wire, its data frames sent/dropped, repairs and the reader's
+//                      own losses — reliable_wire_report() in wire_faults.hpp).
 // The fault schedule, its log and the outcome judge are RunHooks' (run_hooks.hpp), installed on
 // every launch; with --hosts it acts on this deployment's wire().
+// Order in `dcalnet launch`: the constructor (hosts up), install(), check_isolation() (the listen
+// inside the launcher's host), start_wire(), then the run.
 // The namespaces come up in the constructor (a guardian removes them however this process ends)
 // and go in the destructor, after the run — unless a `dcalnet hosts up` of the same file is up,
 // which the launch then uses and leaves up.
