@@ -241,8 +241,14 @@ TEST_F(HostsTest, AHungControllerPutsThePlantInSafeHoldAndNoStaleCommandIsApplie
 TEST_F(HostsTest, AKilledPlannerLeavesTheControllerRunningOnTheTableItHolds) {
   // The planner restarts (a planner that fails for good aborts a run); while it is gone the
   // controller must not miss a row and the plant must not miss a command.
+  // The loop's two services run SCHED_FIFO, as a deployment that cares about its loop would: the
+  // restarted planner (a process start plus its table) then cannot take the loop's CPU. Without
+  // it, on the shared 2-core VM the plant was starved (358–1 219 overruns of its own tick, 1–7
+  // safe-hold episodes) while the table assertions below held: the machine's doing, not the
+  // design's. A machine that refuses SCHED_FIFO warns and runs as before.
   const HostedRun r = fault_run("planner", "  - {at: 3.0, kind: kill, target: planner}\n",
-                                "processes: {planner: {restart: true}}\n");
+                                "processes: {planner: {restart: true}, plant: {realtime: {priority: 60}},\n"
+                                "            controller: {realtime: {priority: 60}}}\n");
   ASSERT_FALSE(r.network.is_null()) << r.log;
   EXPECT_TRUE(r.status.ok() || r.status.code == 4) << r.status.text() << "\n" << r.log;
   EXPECT_EQ(restarts_of(r.launcher, "planner"), 1);
