@@ -69,6 +69,8 @@ class RunView {
   std::uint64_t state_version() const { return state_version_; }
   SeriesStore& store() { return store_; }
   const SeriesStore& store() const { return store_; }
+  /// The newest joint_state's write stamp [ns] (the plant's clock), 0 before any.
+  std::int64_t last_stamp_ns() const { return last_stamp_ns_; }
   /// Series defined so far, as the page's legend needs them.
   nlohmann::json series_json() const;
   /// Samples that could not be read, per topic.

@@ -161,22 +161,31 @@ void Writer::add_metadata(const std::string& name, const StringMap& entries) {
 void Writer::flush() {
   if (!file_) return;
   if (!chunk_.empty()) {
-    const std::string body_records = compress(opt_.compression, chunk_);
-    std::string b;
+    // Uncompressed, the records are written from chunk_ itself: no copy of the ~1 MB chunk (two
+    // copies and their page faults per chunk were a visible cost of the recorder, perf).
+    std::string compressed;
+    if (opt_.compression != Compression::None) compressed = compress(opt_.compression, chunk_);
+    const std::string_view body_records = opt_.compression == Compression::None ? std::string_view(chunk_) : std::string_view(compressed);
+    std::string b;  // the chunk's fields before the records
     put<std::uint64_t>(b, chunk_has_messages_ ? chunk_start_ : 0);
     put<std::uint64_t>(b, chunk_has_messages_ ? chunk_end_ : 0);
     put<std::uint64_t>(b, chunk_.size());
     put<std::uint32_t>(b, crc32(0, chunk_.data(), chunk_.size()));
     put_str(b, chunk_compression_name(opt_.compression));
-    bin::put_bytes64(b, body_records);
+    put<std::uint64_t>(b, body_records.size());
     ChunkIndexEntry ci{};
     ci.start_time = chunk_has_messages_ ? chunk_start_ : 0;
     ci.end_time = chunk_has_messages_ ? chunk_end_ : 0;
     ci.offset = offset_;
-    ci.length = 9 + b.size();
+    ci.length = 9 + b.size() + body_records.size();
     ci.compressed_size = body_records.size();
     ci.uncompressed_size = chunk_.size();
-    out_record(Opcode::Chunk, b);
+    std::string head;
+    put<std::uint8_t>(head, static_cast<std::uint8_t>(Opcode::Chunk));
+    put<std::uint64_t>(head, b.size() + body_records.size());
+    head += b;
+    out(head.data(), head.size());
+    out(body_records.data(), body_records.size());
     const std::uint64_t index_start = offset_;
     for (const auto& [ch, entries] : chunk_index_) {  // std::map: channel order
       std::string m;

@@ -5,7 +5,8 @@
 //   in:   every topic of the topic table (dds/topics.hpp) on the control and telemetry domains,
 //         each with its own QoS profile but keep-all history (web::DdsTap): reliable topics are read
 //         by reliable readers that never overwrite; transient-local ones give their history;
-//         the recorder's own sockets ask --socket-buffer-mb (4 MiB) of receive buffer
+//         the recorder's own sockets ask --socket-buffer-mb (4 MiB) of receive buffer; each receive
+//         thread reads in bursts every --receive-pace-ms (20 ms), not per sample
 //   out:  FILE.mcap (web::McapRecorder); nothing on DDS (read-only); --ready-file once every
 //         --wait-writers topic has a matched writer (launch --record waits for it before Start)
 //   rate: what the writers send (1 kHz per step topic); a chunk at least every --flush-s (1 s), so a
@@ -54,6 +55,7 @@ struct Options {
   double duration_s = 0.0, flush_s = 1.0;
   std::filesystem::path ready_file;
   int socket_buffer_mb = 4;
+  double receive_pace_ms = 20.0;
   std::vector<std::string> wait_writers;
 };
 
@@ -80,6 +82,9 @@ int run(const Options& o) {
   // Its own sockets only (the services keep theirs): room for ~1 s of every topic's datagrams, so
   // that a stall of this process (a chunk write, a page fault) does not overflow the kernel buffer.
   tap_opt.socket_receive_buffer_bytes = o.socket_buffer_mb * (1 << 20);
+  // One wake-up of each receive thread per 20 ms instead of one per sample (web::DdsTap): the
+  // backlog of 20 ms (~100 datagrams) is far below that buffer.
+  tap_opt.receive_pace_s = o.receive_pace_ms * 1e-3;
   std::vector<web::RecordTopic> topics;
   std::map<std::string, std::size_t> index;
   for (const dds::TopicInfo& t : dds::all_topics()) {
@@ -104,9 +109,12 @@ int run(const Options& o) {
   // what `dcalnet export` needs to rebuild the run folder (scenario, law, monitor thresholds)
   if (!o.tap.experiment.empty()) ro.metadata["experiment"] = std::filesystem::absolute(o.tap.experiment).lexically_normal().string();
   web::McapRecorder rec(ro, topics);
+  std::map<const dds::TopicInfo*, std::size_t> by_topic;  // (no string per sample)
+  for (const dds::TopicInfo& t : dds::all_topics())
+    if (const auto it = index.find(std::string(t.name)); it != index.end()) by_topic[&t] = it->second;
   web::DdsTap tap(tap_opt, [&](const dds::TopicInfo& t, const dds::SampleRef& s, const dds::SampleInfo& info) {
     web::RecordSample r;
-    r.topic = index.at(std::string(t.name));
+    r.topic = by_topic.at(&t);
     r.receive_ns = now_ns();
     r.source_ns = static_cast<std::uint64_t>(std::max<std::int64_t>(0, info.source_timestamp_ns));
     // the writer's id as text, once per writer (snprintf per byte was a visible cost per sample)
@@ -204,6 +212,10 @@ void register_record(CLI::App& root, Registry& reg) {
   app->add_option("--socket-buffer-mb", o->socket_buffer_mb,
                   "receive buffer of the recorder's own sockets [MiB] (capped by net.core.rmem_max)")
       ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  app->add_option("--receive-pace-ms", o->receive_pace_ms,
+                  "let samples queue this long in the socket buffer before each read burst [ms] (0 = wake per sample)")
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   app->add_option("--ready-file", o->ready_file,
                   "create this file once every --wait-writers topic has a matched writer (for a launcher)");

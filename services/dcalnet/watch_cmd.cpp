@@ -4,8 +4,8 @@
 // @system
 //   in:   every topic of the topic table on both domains (web::DdsTap: each topic's QoS profile,
 //         keep-all history; transient-local heartbeat/status/table/start give a late joiner the
-//         current state)
-//   out:  HTTP dashboard (--http, default 127.0.0.1:8080; /live WebSocket pushes every 50 ms),
+//         current state); each receive thread reads in bursts every --receive-pace-ms (10 ms)
+//   out:  HTTP dashboard (--http, default 127.0.0.1:8080; /live WebSocket pushes every 1/30 s),
 //         Foxglove foxglove.websocket.v1 (--foxglove, default 127.0.0.1:8765); nothing on DDS
 //   rate: 1 kHz per step topic in (typed to the page: JSON only for Foxglove subscribers);
 //         decimated to 10 ms min/max buckets for the page
@@ -49,6 +49,7 @@ struct Options {
   bool allow_remote = false;
   double linger_s = -1.0;  ///< < 0: until Ctrl-C
   std::filesystem::path ports_file;
+  double receive_pace_ms = 10.0;
 };
 
 std::uint64_t now_ns() {
@@ -117,7 +118,9 @@ bool all_stopped(const nlohmann::json& state) {
 }
 
 int run(const Options& o) {
-  const web::TapOptions tap_opt = web::resolve(o.tap);
+  web::TapOptions tap_opt = web::resolve(o.tap);
+  // one wake-up of each receive thread per 10 ms instead of one per sample (web::DdsTap)
+  tap_opt.receive_pace_s = o.receive_pace_ms * 1e-3;
   web::ServerOptions so;
   so.http = web::parse_endpoint(o.http, "--http");
   if (o.foxglove != "off") so.foxglove = web::parse_endpoint(o.foxglove, "--foxglove");
@@ -196,6 +199,10 @@ void register_watch(CLI::App& root, Registry& reg) {
   app->add_flag("--allow-remote", o->allow_remote, "allow a non-loopback address (no authentication: prints a warning)");
   app->add_option("--linger", o->linger_s, "exit this many seconds after every service stopped (default: run until Ctrl-C)")
       ->check(CLI::NonNegativeNumber);
+  app->add_option("--receive-pace-ms", o->receive_pace_ms,
+                  "let samples queue this long in the socket buffer before each read burst [ms] (0 = wake per sample)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   app->add_option("--ports-file", o->ports_file, "write {dashboard, foxglove} URLs as JSON here once listening");
   app->footer(kExitCodeHelp);
   reg.push_back({app, [o] {

@@ -3,10 +3,12 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "dds/transport.hpp"
 
@@ -29,6 +31,15 @@ dds::QosProfile tap_qos(const dds::TopicInfo& topic, const std::filesystem::path
   q.max_samples = q.max_instances = q.max_samples_per_instance = -1;
   return q;
 }
+
+namespace {
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+std::int64_t system_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+}  // namespace
 
 DdsTap::DdsTap(const TapOptions& o, Handler on_sample) : o_(o) {
   for (const auto& d : o_.domains)
@@ -55,7 +66,10 @@ DdsTap::DdsTap(const TapOptions& o, Handler on_sample) : o_(o) {
     control_ = dds::Participant::create_with(o_.backend, o_.control_domain, config(o_.control_security));
   if (o_.domains.count("telemetry"))
     telemetry_ = dds::Participant::create_with(o_.backend, o_.telemetry_domain, config(o_.telemetry_security));
+  if (!(o_.receive_pace_s >= 0.0 && o_.receive_pace_s <= 0.1))
+    throw std::invalid_argument("receive pace " + std::to_string(o_.receive_pace_s) + " s: expected 0 (off) to 0.1 s");
   auto shared = std::make_shared<Handler>(std::move(on_sample));
+  const auto pace_ns = static_cast<std::int64_t>(o_.receive_pace_s * 1e9);
   for (const dds::TopicInfo& t : dds::all_topics()) {
     if (!o_.topics.empty() && !o_.topics.count(std::string(t.name))) continue;
     dds::Participant* p = t.domain == dds::DomainRole::Control ? control_.get() : telemetry_.get();
@@ -71,7 +85,21 @@ DdsTap::DdsTap(const TapOptions& o, Handler on_sample) : o_(o) {
         spdlog::warn("{}: a writer's QoS is incompatible with the reader's ({})", raw->topic->name, ev.policy);
       }
     });
-    e->reader->on_sample([shared, &t](const dds::SampleRef& s, const dds::SampleInfo& i) { (*shared)(t, s, i); });
+    if (pace_ns <= 0) {
+      e->reader->on_sample([shared, &t](const dds::SampleRef& s, const dds::SampleInfo& i) { (*shared)(t, s, i); });
+    } else {
+      // one pacer per receive thread (the readers of a participant share the vendor's receive thread)
+      e->reader->on_sample([shared, &t, pace_ns, owner = this](const dds::SampleRef& s, const dds::SampleInfo& i) {
+        thread_local const DdsTap* tap = nullptr;
+        thread_local live::ReceivePacer pacer(0);
+        if (tap != owner) tap = owner, pacer = live::ReceivePacer(pace_ns);
+        const std::int64_t start = steady_ns();
+        (*shared)(t, s, i);
+        const std::int64_t age = i.source_timestamp_ns > 0 ? system_ns() - i.source_timestamp_ns : 0;
+        if (const std::int64_t sleep = pacer.after(start, steady_ns(), age); sleep > 0)
+          std::this_thread::sleep_for(std::chrono::nanoseconds(sleep));
+      });
+    }
     entries_.push_back(std::move(e));
   }
 }

@@ -10,7 +10,21 @@
 //                        a sequence gap by the recorder)
 //   deadline, liveliness lease infinite   always compatible, never an alarm of ours
 // The tap writes nothing: it cannot command the system.
+//
+// Receive pacing (TapOptions::receive_pace_s > 0): each DDS sample is a datagram, and a receive
+// thread that blocks in recvmsg wakes once per datagram — a context switch per sample, the largest
+// single cost of a tap on a 1 kHz run (perf: ~30 % of the recorder's CPU). With pacing, a receive
+// thread that was woken by a fresh sample handles it, then sleeps `receive_pace_s` while the kernel
+// queues what follows in the socket's receive buffer, and then reads that backlog without blocking
+// (one wake-up per pace period instead of per sample). Nothing is dropped by this: the backlog of
+// one period (5 000 datagrams/s × 20 ms ≈ 100 small datagrams) is far below the receive buffer
+// (socket_receive_buffer_bytes: record asks 4 MiB), and a sample that waited in the buffer (its
+// source timestamp older than live::ReceivePacer::kBacklogAge) never starts another sleep, so a
+// thread that is behind catches up first; were a buffer to overflow, the recorder's loss table shows
+// it as it shows any loss. The price: up to `receive_pace_s` of added delay per sample, and reliable
+// writers see this reader's acknowledgements that much later.
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -20,6 +34,7 @@
 
 #include "dds/participant.hpp"
 #include "dds/topics.hpp"
+#include "live/receive_pacer.hpp"
 
 namespace dcalnet::web {
 
@@ -35,6 +50,8 @@ struct TapOptions {
   /// DDS Security of each domain (empty = off): a secured experiment's read-only "watcher"
   /// identity (resolve(), services/hosts/security_dds.hpp).
   dds::SecurityConfig control_security, telemetry_security;
+  /// Receive pacing [s] (0 = off): see above. record: 20 ms; watch: 10 ms (sample-to-screen).
+  double receive_pace_s = 0.0;
 };
 
 /// Where the deploy/ folder of this build is: $DCALNET_DEPLOY_DIR, else <exe>/../../deploy.

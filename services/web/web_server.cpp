@@ -61,6 +61,92 @@ double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// ---- a write-coalescing layer under the WebSocket stream ---------------------------------------
+// Beast writes each WebSocket message (frame header + payload) with its own write on the socket: a
+// Foxglove client subscribed to every channel got ~5 000 frames/s, each a sendmsg (perf: the
+// watcher's server thread's largest item). This layer completes beast's writes at once into a
+// buffer and keeps one real write in flight with everything buffered since the last one: frames
+// stay whole and in order (beast serializes its own writes, control frames included), and a burst
+// of frames (one tick's messages) costs one or two syscalls. Its buffered bytes count against the
+// connection's send-buffer limit (WsSession::send), so it is bounded like the queue above it.
+class CoalescingStream {
+  struct State {
+    beast::tcp_stream* next = nullptr;  ///< null once the stream is gone
+    std::string pending, inflight;
+    bool writing = false;
+    beast::error_code error;
+    std::function<void()> on_flushed;  ///< teardown waiting for the buffer to drain
+  };
+
+ public:
+  using next_layer_type = beast::tcp_stream;
+  using executor_type = next_layer_type::executor_type;
+  explicit CoalescingStream(tcp::socket s) : next_(std::move(s)), st_(std::make_shared<State>()) { st_->next = &next_; }
+  ~CoalescingStream() { st_->next = nullptr; }
+  CoalescingStream(const CoalescingStream&) = delete;
+  CoalescingStream& operator=(const CoalescingStream&) = delete;
+
+  executor_type get_executor() noexcept { return next_.get_executor(); }
+  next_layer_type& next_layer() noexcept { return next_; }
+  const next_layer_type& next_layer() const noexcept { return next_; }
+  std::size_t buffered() const { return st_->pending.size() + st_->inflight.size(); }
+
+  template <class MutableBuffers, class ReadHandler>
+  auto async_read_some(const MutableBuffers& b, ReadHandler&& h) {
+    return next_.async_read_some(b, std::forward<ReadHandler>(h));
+  }
+
+  template <class ConstBuffers, class WriteHandler>
+  auto async_write_some(const ConstBuffers& b, WriteHandler&& h) {
+    return net::async_initiate<WriteHandler, void(beast::error_code, std::size_t)>(
+        [this](auto handler, const ConstBuffers& bufs) {
+          const beast::error_code ec = st_->error;
+          std::size_t n = 0;
+          if (!ec) {
+            for (auto it = net::buffer_sequence_begin(bufs); it != net::buffer_sequence_end(bufs); ++it) {
+              const net::const_buffer cb(*it);
+              st_->pending.append(static_cast<const char*>(cb.data()), cb.size());
+              n += cb.size();
+            }
+            kick(st_);
+          }
+          net::post(get_executor(), beast::bind_front_handler(std::move(handler), ec, n));
+        },
+        h, b);
+  }
+
+  /// Calls `f` once everything buffered was written (or the connection failed).
+  void when_flushed(std::function<void()> f) {
+    if (!st_->writing && st_->pending.empty()) return f();
+    st_->on_flushed = std::move(f);
+  }
+
+ private:
+  static void kick(const std::shared_ptr<State>& st) {
+    if (st->writing || st->pending.empty() || !st->next) return;
+    st->writing = true;
+    st->inflight.swap(st->pending);
+    st->pending.clear();
+    net::async_write(*st->next, net::buffer(st->inflight), [st](beast::error_code ec, std::size_t) {
+      st->writing = false;
+      st->inflight.clear();
+      if (ec) st->error = ec;
+      else kick(st);
+      if (!st->writing && st->on_flushed) std::exchange(st->on_flushed, nullptr)();
+    });
+  }
+
+  beast::tcp_stream next_;
+  std::shared_ptr<State> st_;
+};
+
+// WebSocket close: the buffered frames (the close frame among them) first, then the socket's teardown.
+template <class TeardownHandler>
+void async_teardown(beast::role_type role, CoalescingStream& s, TeardownHandler&& handler) {
+  auto h = std::make_shared<std::decay_t<TeardownHandler>>(std::forward<TeardownHandler>(handler));
+  s.when_flushed([role, &s, h] { beast::async_teardown(role, s.next_layer(), std::move(*h)); });
+}
+
 // ---- one WebSocket connection: a bounded send queue -------------------------------------------
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
@@ -90,7 +176,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   /// bypasses the limit (small control messages: status, advertise).
   bool send(std::shared_ptr<const std::string> data, bool binary, bool force = false) {
     if (!open_) return false;
-    if (!force && queued_ + data->size() > limit_) {
+    if (!force && queued_ + ws_.next_layer().buffered() + data->size() > limit_) {
       ++dropped_;
       dropped_bytes_ += data->size();
       return false;
@@ -145,7 +231,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       self->read();
     });
   }
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<CoalescingStream> ws_;
   beast::flat_buffer in_;
   std::deque<Out> q_;
   std::size_t queued_ = 0, limit_;
@@ -161,7 +247,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
   ServerOptions o;
   net::io_context ioc{1};
   tcp::acceptor http_acc{ioc}, fox_acc{ioc};
-  net::steady_timer drain_timer{ioc}, tick_timer{ioc};
+  net::steady_timer tick_timer{ioc};
   std::thread thread;
   std::atomic<bool> stopped{false};
 
@@ -186,6 +272,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
   std::map<std::uint32_t, std::deque<Pending>> latched;  ///< newest samples of latched channels
   std::vector<std::shared_ptr<WsSession>> fox, dash;
   std::size_t sent_series = 0;
+  double last_state_push = -1.0;
   std::uint64_t dropped_closed = 0, dropped_bytes_closed = 0, fox_sent_closed = 0;
 
   explicit Impl(ServerOptions opt) : o(std::move(opt)), view(o.store) {}
@@ -210,7 +297,6 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
     if (o.foxglove) bind(fox_acc, *o.foxglove, "Foxglove");
     accept(http_acc, false);
     if (o.foxglove) accept(fox_acc, true);
-    drain();
     tick();
     thread = std::thread([self = shared_from_this()] { self->ioc.run(); });
   }
@@ -389,18 +475,13 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
         [](WsSession&, const std::string&) {});  // the page sends nothing that matters (read-only)
   }
 
-  // ---- periodic work ----
-  void drain() {
-    drain_timer.expires_after(std::chrono::milliseconds(20));
-    drain_timer.async_wait([this, self = shared_from_this()](beast::error_code ec) {
-      if (ec) return;
-      drain_once();
-      drain();
-    });
-  }
+  // ---- periodic work: one timer, every tick_s: drain the inbox, then push to the pages ----
 
-  void drain_once() {
-    std::vector<Pending> batch;
+  /// Returns the number of samples drained.
+  std::vector<Pending> batch;  ///< server thread: the inbox being drained (its capacity kept)
+
+  std::size_t drain_once() {
+    batch.clear();
     std::vector<std::uint32_t> new_channels;
     {
       std::lock_guard lk(m);
@@ -454,8 +535,11 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
         s->reported_dropped = s->dropped();
         s->last_report = now;
       }
+    const std::size_t n = batch.size();
+    batch.clear();  // (the samples' memory now, not at the next tick)
     std::lock_guard lk(m);
-    st.samples += batch.size();
+    st.samples += n;
+    return n;
   }
 
   void prune(std::vector<std::shared_ptr<WsSession>>& v) {
@@ -473,24 +557,21 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
   }
 
   void tick() {
-    tick_timer.expires_after(std::chrono::milliseconds(static_cast<int>(o.tick_s * 1000)));
+    tick_timer.expires_after(std::chrono::microseconds(static_cast<std::int64_t>(o.tick_s * 1e6)));
     tick_timer.async_wait([this, self = shared_from_this()](beast::error_code ec) {
       if (ec) return;
-      tick_once();
+      const std::size_t drained = drain_once();
+      tick_once(drained == 0);
       tick();
     });
   }
 
-  void tick_once() {
+  void tick_once(bool quiet) {
     prune(dash);
-    // A source that went quiet (end of run) still shows its last samples.
-    const bool quiet = [&] {
-      std::lock_guard lk(m);
-      return inbox.empty();
-    }();
+    // A source that went quiet (nothing in this tick: end of run) still shows its last samples.
     if (quiet) view.store().close_open();
     auto fresh = view.store().take_new();
-    json upd = {{"type", "update"}, {"t", view.store().latest_t()}};
+    json upd = {{"type", "update"}, {"t", view.store().latest_t()}, {"stamp_ns", view.last_stamp_ns()}};
     if (view.store().size() != sent_series) {
       upd["series"] = view.series_json();
       sent_series = view.store().size();
@@ -502,10 +583,18 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
       data[std::to_string(i)] = std::move(b);
     }
     upd["data"] = std::move(data);
-    json state = state_json();
+    // The state (latency percentiles, last values, services, alarms) every state_s; the buckets
+    // and the newest stamp every tick.
+    const double now = wall_now();
+    const bool with_state = last_state_push < 0 || now - last_state_push >= o.state_s - 1e-3;
+    json state;
+    if (with_state) {
+      state = state_json();
+      last_state_push = now;
+    }
     {
       std::lock_guard lk(m);
-      state_cache = state;
+      if (with_state) state_cache = state;
       std::uint64_t dropped = dropped_closed, bytes = dropped_bytes_closed, sent = fox_sent_closed;
       for (auto& s : fox) dropped += s->dropped(), bytes += s->dropped_bytes(), sent += s->sent;
       for (auto& s : dash) dropped += s->dropped(), bytes += s->dropped_bytes();
@@ -518,7 +607,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
       st.dashboard_clients = static_cast<std::uint64_t>(std::count_if(dash.begin(), dash.end(), [](auto& s) { return s->open(); }));
       st.store_bytes = view.store().memory_bytes();
     }
-    upd["state"] = state;  // latency percentiles and last values change every tick
+    if (with_state) upd["state"] = std::move(state);
     if (dash.empty()) return;
     auto msg = std::make_shared<std::string>(upd.dump());
     // A page that cannot keep up misses this update (counted in the state's dropped_messages).
@@ -531,7 +620,6 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
       beast::error_code ec;
       self->http_acc.close(ec);
       self->fox_acc.close(ec);
-      self->drain_timer.cancel();
       self->tick_timer.cancel();
       for (auto& s : self->fox) s->close();
       for (auto& s : self->dash) s->close();
@@ -566,7 +654,7 @@ std::uint32_t WebServer::add_channel(const live::ChannelInfo& c) {
 
 void WebServer::publish(std::uint32_t channel, std::uint64_t t_ns, std::string j) {
   std::lock_guard lk(impl_->m);
-  // Drained every 20 ms; 2^18 samples is minutes of every topic: only a stalled server gets here.
+  // Drained every tick (~33 ms); 2^18 samples is minutes of every topic: only a stalled server gets here.
   if (impl_->inbox.size() >= (1u << 18)) {
     ++impl_->st.dropped_messages;
     return;

@@ -8,9 +8,10 @@
 // holds a pool thread per SSE stream).
 //
 // Threads: publish()/add_channel() may be called from any thread (a DDS listener); they queue under
-// a mutex. Everything else runs on the server's one thread: every 20 ms it drains the queue into
-// the RunView and to the Foxglove subscribers; every `tick_s` it pushes the new decimated buckets
-// to each dashboard page.
+// a mutex. Everything else runs on the server's one thread: every `tick_s` (1/30 s) it drains the
+// queue into the RunView and to the Foxglove subscribers, then pushes one message to each dashboard
+// page: the new decimated buckets and the newest joint_state's stamp, and every `state_s` the
+// state (the page draws on arrival: sample-to-screen ≈ pacing + one tick + one frame).
 //
 // Slow clients: each connection has a send-buffer limit (`client_buffer_bytes`); a message that
 // would exceed it is dropped for that client only, counted (stats(), and a Foxglove status warning
@@ -62,7 +63,8 @@ struct ServerOptions {
   std::size_t client_buffer_bytes = 8u << 20;   ///< per connection
   std::string name = "dcalnet";
   live::StoreOptions store;
-  double tick_s = 0.05;                         ///< dashboard push period
+  double tick_s = 1.0 / 30;                     ///< drain and dashboard push period [s]
+  double state_s = 0.1;                         ///< state push period [s] (a multiple of tick_s)
 };
 
 struct ServerStats {

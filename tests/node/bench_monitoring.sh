@@ -7,7 +7,8 @@
 # `dcalnet watch` + one headless Chromium page + one Foxglove client on every channel. Prints:
 #   - recorder and watcher CPU: utime+stime over the attached run's wall time, % of one core (/proc)
 #   - the page's sample-to-screen delay p50/p90/p99/max (ms: the newest drawn state's write stamp →
-#     its draw, same host clock) and the Foxglove messages received
+#     its draw, same host clock; draws until the attached run's launcher exits) and the Foxglove
+#     messages received
 #   - memory: recorder and watcher peak RSS (VmHWM), the page's series store (fixed ring sizes,
 #     /api/state memory_bytes), the recorder's queue bound
 #   - the recorder's loss table (published / missing per topic)
@@ -36,6 +37,7 @@ sleep 3
 r0=$(cpu $rec); w0=$(cpu $w); t0=$(date +%s.%N)
 "$bin/dcalnet" launch "$exp" --duration "$dur" --no-figures --no-progress --out "$d/attached" > "$d/attached.log" 2>&1 || echo "(run 2 exit $?)"
 t1=$(date +%s.%N); r1=$(cpu $rec); w1=$(cpu $w)
+kill -USR1 $cl 2>/dev/null || true  # the run is over: later draws are not counted
 sleep 1.5  # the last samples reach the recorder
 store=$(python3 -c "import json,sys,urllib.request; u=json.load(open(sys.argv[1]))['dashboard']; print(json.load(urllib.request.urlopen(u + 'api/state'))['memory_bytes'])" "$d/ports.json" 2>/dev/null || echo "?")
 rec_hwm=$(hwm $rec); w_hwm=$(hwm $w)
@@ -51,7 +53,7 @@ if [ -f "$d/clients.json" ]; then
 import json, sys
 c = json.load(open(sys.argv[1]))
 d = c["delay_ms"]
-print(f"page sample-to-screen delay [ms]: p50 {d['p50']} p90 {d['p90']} p99 {d['p99']} max {d['max']} ({c['draws']} draws); Foxglove messages {c['foxglove_messages']}")
+print(f"page sample-to-screen delay [ms]: p50 {d['p50']} p90 {d['p90']} p99 {d['p99']} max {d['max']} ({c['draws']} draws during the run, {c.get('draws_after_run')} after); Foxglove messages {c['foxglove_messages']}")
 PY
 fi
 echo "memory: recorder peak RSS $rec_hwm (queue bound 1048576 samples), watcher peak RSS $w_hwm, page series store $store bytes (fixed rings)"

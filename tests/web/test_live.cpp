@@ -8,6 +8,7 @@
 #include <random>
 
 #include "live/decimator.hpp"
+#include "live/receive_pacer.hpp"
 #include "live/ring.hpp"
 #include "live/run_view.hpp"
 #include "web/foxglove.hpp"
@@ -324,4 +325,53 @@ TEST(SeqTracker, GapsLateArrivalsDuplicatesPerStream) {
   EXPECT_EQ(c.late, 1u);
   EXPECT_EQ(c.duplicates, 1u);
   EXPECT_EQ(c.streams, 2u);
+}
+
+// The tap's receive pacing (web::DdsTap, live::ReceivePacer): a receive thread fed a datagram every
+// 200 µs (5 000 samples/s: the five 1 kHz topics of a run) wakes once per pace period, not once
+// per sample, and the backlog it leaves in the socket buffer stays one period's worth.
+TEST(ReceivePacer, OneWakeUpPerPeriodAndABacklogOfOnePeriod) {
+  constexpr std::int64_t kPace = 20'000'000, kEvery = 200'000, kHandle = 5'000;  // ns
+  for (const std::int64_t pace : {std::int64_t{0}, kPace}) {
+    live::ReceivePacer p(pace);
+    std::int64_t now = -1, wakeups = 0;  // (idle before the first)
+    std::size_t max_backlog = 0;
+    const std::int64_t n = 5000;  // 1 s of samples
+    for (std::int64_t k = 0; k < n; ++k) {
+      const std::int64_t arrival = k * kEvery;
+      if (arrival > now) now = arrival, ++wakeups;  // the thread blocked until it came
+      // datagrams already in the buffer while this one is handled
+      max_backlog = std::max<std::size_t>(max_backlog, static_cast<std::size_t>((now - arrival) / kEvery + 1));
+      const std::int64_t start = now;
+      now += kHandle;
+      const std::int64_t sleep = p.after(start, now, now - arrival);
+      if (sleep > 0) now += sleep, ++wakeups;  // the sleep ends in a wake-up too
+    }
+    if (pace == 0) {
+      EXPECT_EQ(wakeups, n) << "unpaced: one wake-up per sample";
+      EXPECT_EQ(p.sleeps(), 0u);
+    } else {
+      // per period: the sleep's end, and the next one or two arrivals once the backlog is read
+      // (the first may come less than kIdleGap after it: no sleep yet); +3: the last period
+      EXPECT_LE(wakeups, 3 * (n * kEvery / kPace) + 3);
+      // a period is the sleep + reading its backlog (~0.5 ms) + up to two arrival intervals
+      EXPECT_GE(p.sleeps(), static_cast<std::uint64_t>(n * kEvery / (kPace + 5 * kEvery)));
+      // the backlog never exceeds one period's arrivals (+1: the one being handled)
+      EXPECT_LE(max_backlog, static_cast<std::size_t>(kPace / kEvery + 1));
+    }
+  }
+}
+
+TEST(ReceivePacer, ASampleThatWaitedStartsNoSleepClockSkewIsIgnored) {
+  live::ReceivePacer p(10'000'000);
+  EXPECT_EQ(p.after(0, 1000, 0), 10'000'000) << "the first sample woke the thread";
+  // right after the sleep: the backlog
+  EXPECT_EQ(p.after(10'001'100, 10'002'000, 9'000'000), 0);
+  // after an idle gap but 5 ms old (> kBacklogAge): behind, catch up first
+  EXPECT_EQ(p.after(50'000'000, 50'001'000, 5'000'000), 0);
+  // after an idle gap, fresh
+  EXPECT_EQ(p.after(90'000'000, 90'001'000, 100'000), 10'000'000);
+  // after an idle gap, a clock 3 s apart (another host): the age says nothing, the gap decides
+  EXPECT_EQ(p.after(200'000'000, 200'001'000, 3'000'000'000), 10'000'000);
+  EXPECT_EQ(p.sleeps(), 3u);
 }

@@ -17,12 +17,18 @@
   ];
   const COLORS = ["#1976d2", "#d32f2f", "#388e3c", "#f57c00", "#7b1fa2", "#0097a7", "#5d4037", "#c2185b", "#455a64", "#afb42b"];
   const MAX_POINTS = 12000; // per series, 2 per 10 ms bucket: the last 60 s (the server keeps more)
-  const DRAW_BUCKETS = 800; // per chart: re-decimated to the pixel width, min/max kept
+  const DRAW_BUCKETS = 560; // per chart: re-decimated to the chart's width (560 px), min/max kept
+  // Drawing follows the data: a frame is drawn when new buckets arrived (the server pushes ~30 Hz),
+  // at most every DRAW_MS; nothing is redrawn without new data. The state panels (tables,
+  // histogram: innerHTML) are rendered at most every STATE_MS — the charts are what moves.
+  const DRAW_MS = 50;
+  const STATE_MS = 200;
 
   const series = new Map(); // id -> {name, group, label, unit, t: [], v: []}
   const charts = new Map(); // group -> {plot, ids, el}
   const delays = [];
   let hellos = 0, latestT = 0, paused = false, dirty = true, lastState = null, whole = null, fineWidth = 0.01;
+  let stampNs = 0, drawnStampNs = 0, lastDraw = 0, drawTimer = null, stateNew = false, lastRender = 0;
 
   const $ = (id) => document.getElementById(id);
   const fmt = (x, p = 6) => (x === null || x === undefined || Number.isNaN(x) ? "–" : Number(x).toPrecision(p));
@@ -111,9 +117,10 @@
       const s = src(id), y = new Array(2 * DRAW_BUCKETS).fill(null);
       if (!s) return y;
       const mn = new Array(DRAW_BUCKETS), mx = new Array(DRAW_BUCKETS), tmn = [], tmx = [];
-      for (let k = 0; k < s.t.length; k++) {
+      for (let k = lowerBound(s.t, t0); k < s.t.length; k++) {
         const t = s.t[k], v = s.v[k];
-        if (t < t0 || t > t1 || v === null) continue;
+        if (t > t1) break; // (sorted: see push)
+        if (v === null) continue;
         const j = Math.min(DRAW_BUCKETS - 1, Math.floor((t - t0) / W));
         if (mn[j] === undefined || v < mn[j]) { mn[j] = v; tmn[j] = t; }
         if (mx[j] === undefined || v > mx[j]) { mx[j] = v; tmx[j] = t; }
@@ -129,6 +136,12 @@
     return [xs].concat(ys);
   }
 
+  function lowerBound(a, x) { // first index with a[i] >= x
+    let lo = 0, hi = a.length;
+    while (lo < hi) { const mid = (lo + hi) >> 1; if (a[mid] < x) lo = mid + 1; else hi = mid; }
+    return lo;
+  }
+
   function visible() {
     const span = windowSpan();
     if (span === null && whole) return { t0: whole.t_from, t1: Math.max(whole.t_to, whole.t_from + 1e-3), src: (id) => whole.byId.get(id) };
@@ -136,17 +149,31 @@
     return { t0, t1: Math.max(t1, t0 + 1e-3), src: (id) => series.get(id) };
   }
 
+  function scheduleDraw() {
+    if (drawTimer !== null || paused) return;
+    drawTimer = setTimeout(() => { drawTimer = null; draw(); }, Math.max(0, lastDraw + DRAW_MS - performance.now()));
+  }
+
   function draw() {
     if (paused || !dirty) return;
     dirty = false;
+    lastDraw = performance.now();
     const v = visible();
     for (const [, c] of charts) {
       if (!c.plot) continue;
       c.plot.setData(build(c.ids, v.src, v.t0, v.t1));
     }
-    // sample-to-screen delay: now − the newest drawn state's write stamp (same host's clock)
-    const st = lastState && lastState.last;
-    if (st && st.stamp_ns && delays.length < 100000) delays.push(Date.now() - st.stamp_ns / 1e6);
+    // sample-to-screen delay: now − the newest drawn state's write stamp (same host's clock),
+    // once per state drawn (a redraw of the same data is no new sample on the screen)
+    if (stampNs && stampNs !== drawnStampNs && delays.length < 100000) delays.push(Date.now() - stampNs / 1e6);
+    drawnStampNs = stampNs;
+  }
+
+  function renderPending() {
+    if (paused || !stateNew || !lastState) return;
+    stateNew = false;
+    lastRender = performance.now();
+    renderState(lastState);
   }
 
   function renderState(st) {
@@ -216,6 +243,7 @@
     }
     whole = { t_from: w.t_from, t_to: w.t_to, byId };
     dirty = true;
+    scheduleDraw();
   }
 
   function connect() {
@@ -235,15 +263,21 @@
         for (const s of m.window.series) append(s.id, s.b);
         latestT = m.window.t_to;
         renderState(m.state);
+        stampNs = (m.state.last && m.state.last.stamp_ns) || 0;
+        dirty = true;
       } else if (m.type === "update") {
         if (m.series) defineSeries(m.series);
-        for (const [id, b] of Object.entries(m.data)) append(Number(id), b);
+        let fresh = false;
+        for (const [id, b] of Object.entries(m.data)) { append(Number(id), b); fresh = fresh || b.length > 0; }
         if (m.t < latestT - 1) for (const s of series.values()) { s.t = []; s.v = []; } // a new run
+        fresh = fresh || m.t !== latestT;
         latestT = m.t;
-        if (!paused) renderState(m.state);
-        else lastState = m.state;
+        if (m.state) { lastState = m.state; stateNew = true; }
+        if (m.stamp_ns) stampNs = m.stamp_ns;
+        if (fresh || m.series) dirty = true;
+        if (stateNew && performance.now() - lastRender >= STATE_MS) renderPending();
       }
-      dirty = true;
+      scheduleDraw();
     };
   }
 
@@ -252,9 +286,9 @@
     $("pause").textContent = paused ? "Resume" : "Pause";
     $("conn").textContent = paused ? "paused (buffering)" : "live";
     $("conn").className = "badge " + (paused ? "paused" : "live");
-    if (!paused) { dirty = true; if (lastState) renderState(lastState); }
+    if (!paused) { dirty = true; stateNew = true; renderPending(); scheduleDraw(); }
   };
-  $("window").onchange = () => { whole = null; dirty = true; fetchWhole(); };
+  $("window").onchange = () => { whole = null; dirty = true; scheduleDraw(); fetchWhole(); };
   $("csv").onclick = () => {
     // what is shown: every received point of every drawn series inside the visible window
     const v = visible();
@@ -273,7 +307,7 @@
     window.dcalnetLastCsv = lines; // for tests
   };
 
-  setInterval(draw, 100);
+  setInterval(renderPending, STATE_MS); // the newest state once the updates stop (end of run)
   setInterval(fetchWhole, 1000);
   window.dcalnet = { series, charts, state: () => lastState, latest: () => latestT, hellos: () => hellos, delays };
   connect();
