@@ -65,24 +65,34 @@ double wall_now() {
 // Beast writes each WebSocket message (frame header + payload) with its own write on the socket: a
 // Foxglove client subscribed to every channel got ~5 000 frames/s, each a sendmsg (perf: the
 // watcher's server thread's largest item). This layer completes beast's writes at once into a
-// buffer and keeps one real write in flight with everything buffered since the last one: frames
-// stay whole and in order (beast serializes its own writes, control frames included), and a burst
-// of frames (one tick's messages) costs one or two syscalls. Its buffered bytes count against the
-// connection's send-buffer limit (WsSession::send), so it is bounded like the queue above it.
+// buffer; the real write of everything buffered starts when the connection's queue is empty (flush():
+// one tick's burst of frames is one write), when kFlushBytes are buffered, or kFlushDelay after the
+// first unflushed byte (beast's own control frames: pong, close). One real write is in flight at a
+// time; frames stay whole and in order (beast serializes its own writes). The buffered bytes count
+// against the connection's send-buffer limit (WsSession::send), so it is bounded like the queue.
 class CoalescingStream {
+  static constexpr std::size_t kFlushBytes = 256 * 1024;
+  static constexpr auto kFlushDelay = std::chrono::milliseconds(2);
   struct State {
+    explicit State(net::any_io_executor ex) : timer(ex) {}
     beast::tcp_stream* next = nullptr;  ///< null once the stream is gone
     std::string pending, inflight;
-    bool writing = false;
+    bool writing = false, timer_armed = false;
     beast::error_code error;
+    net::steady_timer timer;
     std::function<void()> on_flushed;  ///< teardown waiting for the buffer to drain
   };
 
  public:
   using next_layer_type = beast::tcp_stream;
   using executor_type = next_layer_type::executor_type;
-  explicit CoalescingStream(tcp::socket s) : next_(std::move(s)), st_(std::make_shared<State>()) { st_->next = &next_; }
-  ~CoalescingStream() { st_->next = nullptr; }
+  explicit CoalescingStream(tcp::socket s) : next_(std::move(s)), st_(std::make_shared<State>(next_.get_executor())) {
+    st_->next = &next_;
+  }
+  ~CoalescingStream() {
+    st_->next = nullptr;
+    st_->timer.cancel();
+  }
   CoalescingStream(const CoalescingStream&) = delete;
   CoalescingStream& operator=(const CoalescingStream&) = delete;
 
@@ -108,20 +118,33 @@ class CoalescingStream {
               st_->pending.append(static_cast<const char*>(cb.data()), cb.size());
               n += cb.size();
             }
-            kick(st_);
+            if (st_->pending.size() >= kFlushBytes) kick(st_);
+            else arm(st_);
           }
           net::post(get_executor(), beast::bind_front_handler(std::move(handler), ec, n));
         },
         h, b);
   }
 
+  /// Starts writing what is buffered (the connection's queue is empty: the burst is complete).
+  void flush() { kick(st_); }
   /// Calls `f` once everything buffered was written (or the connection failed).
   void when_flushed(std::function<void()> f) {
     if (!st_->writing && st_->pending.empty()) return f();
     st_->on_flushed = std::move(f);
+    kick(st_);
   }
 
  private:
+  static void arm(const std::shared_ptr<State>& st) {
+    if (st->timer_armed) return;
+    st->timer_armed = true;
+    st->timer.expires_after(kFlushDelay);
+    st->timer.async_wait([st](beast::error_code ec) {
+      st->timer_armed = false;
+      if (!ec) kick(st);
+    });
+  }
   static void kick(const std::shared_ptr<State>& st) {
     if (st->writing || st->pending.empty() || !st->next) return;
     st->writing = true;
@@ -217,6 +240,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         return;
       }
       if (!self->q_.empty()) self->write();
+      else self->ws_.next_layer().flush();  // the burst is complete: one write for all of it
     });
   }
   void read() {
