@@ -20,9 +20,13 @@
 // one period (5 000 datagrams/s × 20 ms ≈ 100 small datagrams) is far below the receive buffer
 // (socket_receive_buffer_bytes: record asks 4 MiB), and a sample that waited in the buffer (its
 // source timestamp older than live::ReceivePacer::kBacklogAge) never starts another sleep, so a
-// thread that is behind catches up first; were a buffer to overflow, the recorder's loss table shows
-// it as it shows any loss. The price: up to `receive_pace_s` of added delay per sample, and reliable
-// writers see this reader's acknowledgements that much later.
+// thread that is behind catches up first, and a thread that is not busy (live::ReceivePacer::kBusy)
+// never sleeps. The price: up to `receive_pace_s` of added delay per sample, reliable writers see
+// this reader's acknowledgements that much later, and — why `record` does not pace by default — a
+// sample still queued when its writer's participant goes away is dropped by the vendor (no writer
+// to match it to): seen as the last best-effort link_stats of an exiting service missing
+// (tests/web/launch_watch_record.sh, 3 runs in 5 with a 20 ms pace). Such a loss is never silent in
+// a recording (the loss table's missing_edges); on the page it is one sample of a view.
 #include <atomic>
 #include <cstdint>
 #include <filesystem>

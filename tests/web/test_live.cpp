@@ -352,8 +352,9 @@ TEST(ReceivePacer, OneWakeUpPerPeriodAndABacklogOfOnePeriod) {
       EXPECT_EQ(p.sleeps(), 0u);
     } else {
       // per period: the sleep's end, and the next one or two arrivals once the backlog is read
-      // (the first may come less than kIdleGap after it: no sleep yet); +3: the last period
-      EXPECT_LE(wakeups, 3 * (n * kEvery / kPace) + 3);
+      // (the first may come less than kIdleGap after it: no sleep yet)
+      // (+kBusy + 3: the samples before the thread is seen busy, and the last period)
+      EXPECT_LE(wakeups, 3 * (n * kEvery / kPace) + static_cast<std::int64_t>(live::ReceivePacer::kBusy) + 3);
       // a period is the sleep + reading its backlog (~0.5 ms) + up to two arrival intervals
       EXPECT_GE(p.sleeps(), static_cast<std::uint64_t>(n * kEvery / (kPace + 5 * kEvery)));
       // the backlog never exceeds one period's arrivals (+1: the one being handled)
@@ -362,16 +363,36 @@ TEST(ReceivePacer, OneWakeUpPerPeriodAndABacklogOfOnePeriod) {
   }
 }
 
-TEST(ReceivePacer, ASampleThatWaitedStartsNoSleepClockSkewIsIgnored) {
-  live::ReceivePacer p(10'000'000);
-  EXPECT_EQ(p.after(0, 1000, 0), 10'000'000) << "the first sample woke the thread";
-  // right after the sleep: the backlog
-  EXPECT_EQ(p.after(10'001'100, 10'002'000, 9'000'000), 0);
-  // after an idle gap but 5 ms old (> kBacklogAge): behind, catch up first
-  EXPECT_EQ(p.after(50'000'000, 50'001'000, 5'000'000), 0);
-  // after an idle gap, fresh
-  EXPECT_EQ(p.after(90'000'000, 90'001'000, 100'000), 10'000'000);
-  // after an idle gap, a clock 3 s apart (another host): the age says nothing, the gap decides
-  EXPECT_EQ(p.after(200'000'000, 200'001'000, 3'000'000'000), 10'000'000);
+TEST(ReceivePacer, OnlyABusyThreadSleepsASampleThatWaitedStartsNoSleepClockSkewIsIgnored) {
+  constexpr std::int64_t kPace = 10'000'000;
+  live::ReceivePacer p(kPace);
+  std::int64_t t = 0;
+  const auto fresh = [&](std::int64_t age) {  // a sample after an idle gap of 1 ms
+    t += 1'000'000;
+    const std::int64_t start = t;
+    t += 1000;
+    return p.after(start, t, age);
+  };
+  const auto queued = [&](std::int64_t age) {  // a sample read right after the previous one
+    const std::int64_t start = t + 1000;
+    t = start + 1000;
+    return p.after(start, t, age);
+  };
+  // fewer than kBusy samples in a pace period: not busy (the end of a run is read at once)
+  for (std::uint64_t i = 1; i < live::ReceivePacer::kBusy; ++i) EXPECT_EQ(fresh(0), 0) << i;
+  EXPECT_EQ(fresh(0), kPace) << "kBusy samples within one pace period: busy, sleep";
+  t += kPace;
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(queued(9'000'000), 0) << "the backlog is read without sleeping";
+  EXPECT_EQ(fresh(5'000'000), 0) << "5 ms old (> kBacklogAge): behind, catch up first";
+  EXPECT_EQ(fresh(100'000), kPace) << "fresh, busy (the last kBusy samples within a pace period)";
+  t += kPace;
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(queued(0), 0);
+  EXPECT_EQ(fresh(3'000'000'000), kPace) << "a clock 3 s apart (another host): the age says nothing";
+  t += kPace;
+  EXPECT_EQ(queued(0), 0);
+  EXPECT_EQ(fresh(0), 0) << "one sample queued during the last sleep: no longer busy";
   EXPECT_EQ(p.sleeps(), 3u);
+  // a quiet thread (a sample every 20 ms, e.g. status topics after the run) never sleeps
+  live::ReceivePacer q(kPace);
+  for (std::int64_t k = 0; k < 100; ++k) EXPECT_EQ(q.after(k * 20'000'000, k * 20'000'000 + 1000, 0), 0);
 }
