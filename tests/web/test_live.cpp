@@ -8,6 +8,7 @@
 #include <random>
 
 #include "live/decimator.hpp"
+#include "live/receive_pacer.hpp"
 #include "live/ring.hpp"
 #include "live/run_view.hpp"
 #include "web/foxglove.hpp"
@@ -324,4 +325,74 @@ TEST(SeqTracker, GapsLateArrivalsDuplicatesPerStream) {
   EXPECT_EQ(c.late, 1u);
   EXPECT_EQ(c.duplicates, 1u);
   EXPECT_EQ(c.streams, 2u);
+}
+
+// The tap's receive pacing (web::DdsTap, live::ReceivePacer): a receive thread fed a datagram every
+// 200 µs (5 000 samples/s: the five 1 kHz topics of a run) wakes once per pace period, not once
+// per sample, and the backlog it leaves in the socket buffer stays one period's worth.
+TEST(ReceivePacer, OneWakeUpPerPeriodAndABacklogOfOnePeriod) {
+  constexpr std::int64_t kPace = 20'000'000, kEvery = 200'000, kHandle = 5'000;  // ns
+  for (const std::int64_t pace : {std::int64_t{0}, kPace}) {
+    live::ReceivePacer p(pace);
+    std::int64_t now = -1, wakeups = 0;  // (idle before the first)
+    std::size_t max_backlog = 0;
+    const std::int64_t n = 5000;  // 1 s of samples
+    for (std::int64_t k = 0; k < n; ++k) {
+      const std::int64_t arrival = k * kEvery;
+      if (arrival > now) now = arrival, ++wakeups;  // the thread blocked until it came
+      // datagrams already in the buffer while this one is handled
+      max_backlog = std::max<std::size_t>(max_backlog, static_cast<std::size_t>((now - arrival) / kEvery + 1));
+      const std::int64_t start = now;
+      now += kHandle;
+      const std::int64_t sleep = p.after(start, now, now - arrival);
+      if (sleep > 0) now += sleep, ++wakeups;  // the sleep ends in a wake-up too
+    }
+    if (pace == 0) {
+      EXPECT_EQ(wakeups, n) << "unpaced: one wake-up per sample";
+      EXPECT_EQ(p.sleeps(), 0u);
+    } else {
+      // per period: the sleep's end, and the next one or two arrivals once the backlog is read
+      // (the first may come less than kIdleGap after it: no sleep yet)
+      // (+kBusy + 3: the samples before the thread is seen busy, and the last period)
+      EXPECT_LE(wakeups, 3 * (n * kEvery / kPace) + static_cast<std::int64_t>(live::ReceivePacer::kBusy) + 3);
+      // a period is the sleep + reading its backlog (~0.5 ms) + up to two arrival intervals
+      EXPECT_GE(p.sleeps(), static_cast<std::uint64_t>(n * kEvery / (kPace + 5 * kEvery)));
+      // the backlog never exceeds one period's arrivals (+1: the one being handled)
+      EXPECT_LE(max_backlog, static_cast<std::size_t>(kPace / kEvery + 1));
+    }
+  }
+}
+
+TEST(ReceivePacer, OnlyABusyThreadSleepsASampleThatWaitedStartsNoSleepClockSkewIsIgnored) {
+  constexpr std::int64_t kPace = 10'000'000;
+  live::ReceivePacer p(kPace);
+  std::int64_t t = 0;
+  const auto fresh = [&](std::int64_t age) {  // a sample after an idle gap of 1 ms
+    t += 1'000'000;
+    const std::int64_t start = t;
+    t += 1000;
+    return p.after(start, t, age);
+  };
+  const auto queued = [&](std::int64_t age) {  // a sample read right after the previous one
+    const std::int64_t start = t + 1000;
+    t = start + 1000;
+    return p.after(start, t, age);
+  };
+  // fewer than kBusy samples in a pace period: not busy (the end of a run is read at once)
+  for (std::uint64_t i = 1; i < live::ReceivePacer::kBusy; ++i) EXPECT_EQ(fresh(0), 0) << i;
+  EXPECT_EQ(fresh(0), kPace) << "kBusy samples within one pace period: busy, sleep";
+  t += kPace;
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(queued(9'000'000), 0) << "the backlog is read without sleeping";
+  EXPECT_EQ(fresh(5'000'000), 0) << "5 ms old (> kBacklogAge): behind, catch up first";
+  EXPECT_EQ(fresh(100'000), kPace) << "fresh, busy (the last kBusy samples within a pace period)";
+  t += kPace;
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(queued(0), 0);
+  EXPECT_EQ(fresh(3'000'000'000), kPace) << "a clock 3 s apart (another host): the age says nothing";
+  t += kPace;
+  EXPECT_EQ(queued(0), 0);
+  EXPECT_EQ(fresh(0), 0) << "one sample queued during the last sleep: no longer busy";
+  EXPECT_EQ(p.sleeps(), 3u);
+  // a quiet thread (a sample every 20 ms, e.g. status topics after the run) never sleeps
+  live::ReceivePacer q(kPace);
+  for (std::int64_t k = 0; k < 100; ++k) EXPECT_EQ(q.after(k * 20'000'000, k * 20'000'000 + 1000, 0), 0);
 }
