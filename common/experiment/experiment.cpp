@@ -340,7 +340,14 @@ Schema<Experiment> build_schema() {
       if (!p || !p->enabled) return "";
       return p->host == "local" ? p->name : p->host;
     };
-    where.host_exists = [&e](const std::string& h) {
+    // A file that places no process on a host leaves the placement to `launch --hosts FILE`: its
+    // host:<name> targets are checked there (and refused by `sim --experiment` and a launch
+    // without hosts, which re-check against their own placement). A file that places processes
+    // itself must name one of its hosts.
+    const bool placed = std::any_of(e.processes.begin(), e.processes.end(),
+                                    [](const ProcessSpec& p) { return p.enabled && p.host != "local"; });
+    where.host_exists = [&e, placed](const std::string& h) {
+      if (!placed) return true;
       for (const auto& p : e.processes)
         if (p.enabled && p.host == h) return true;
       return false;

@@ -201,6 +201,37 @@ TEST_F(LockstepFaults, ProcessFaultsAreRefusedInProcessNamingTheFault) {
   EXPECT_THROW(make("  - {at: 1.0, duration: 1.0, kind: partition, target: nobody}\n"), experiment::ExperimentError);
 }
 
+// host:<name> targets: a file that places no process leaves the placement to `launch --hosts`, so
+// it loads (the hosts file is checked at launch); in process there are no such hosts, so `sim
+// --experiment` refuses it naming the fault. A file that places its processes itself must name
+// one of its hosts when it loads.
+TEST_F(LockstepFaults, AHostTargetIsLeftToTheHostsFileUnlessTheFilePlacesItsProcesses) {
+  const std::string host_fault = "  - {at: 1.0, duration: 1.0, kind: loss, target: \"host:plant-host\", rate: 0.05}\n";
+  const auto e = make(host_fault);
+  try {
+    loop::check_in_process(e);
+    FAIL() << "a host:<name> fault with no such host ran in process";
+  } catch (const std::invalid_argument& err) {
+    const std::string m = err.what();
+    EXPECT_NE(m.find("faults[0]"), std::string::npos) << m;
+    EXPECT_NE(m.find("no such host"), std::string::npos) << m;
+  }
+  // Placed by the file: its own hosts only.
+  const std::string head = "name: lockstep-faults\nscenario: " + (kSrc / "deploy/scenarios/case2.yaml").string() +
+                           "\nlaw: dcal\nmode: lockstep\nseed: 7\nprocesses: {plant: {host: robot1}}\nfaults:\n";
+  const fs::path where = kSrc / "deploy/experiments/lockstep-faults.yaml";
+  EXPECT_NO_THROW((void)experiment::parse_experiment(
+      head + "  - {at: 1.0, duration: 1.0, kind: loss, target: \"host:robot1\", rate: 0.05}\n", where));
+  try {
+    (void)experiment::parse_experiment(head + host_fault, where);
+    FAIL() << "host:plant-host accepted in a file that places the plant on robot1";
+  } catch (const experiment::ExperimentError& err) {
+    const std::string m = err.what();
+    EXPECT_NE(m.find("faults[0].target"), std::string::npos) << m;
+    EXPECT_NE(m.find("host:plant-host"), std::string::npos) << m;
+  }
+}
+
 // The monitor's aligner: a row whose state the emulator dropped needs no later estimate.
 TEST(StepAlignerStateLost, RowsOfLostStatesAreEmittedWithoutWaitingForALaterEstimate) {
   const auto count_rows = [](bool with_predicate) {
