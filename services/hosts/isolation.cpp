@@ -6,6 +6,8 @@
 #include <thread>
 #include <tuple>
 
+#include <spdlog/spdlog.h>
+
 #include "dds/participant.hpp"
 #include "dds/qos.hpp"
 #include "dds/topics.hpp"
@@ -95,6 +97,11 @@ std::string describe_all(const std::vector<ForeignExperiment>& v) {
 IsolationResult check_isolation(const experiment::Experiment& e, bool isolate, std::chrono::milliseconds window,
                                 const std::string& remedy) {
   IsolationResult r;
+  // The listen is unauthenticated: a secured telemetry domain carries the other run's heartbeats
+  // encrypted, so only its plain traffic (none) could be heard there. Said, not hidden.
+  if (e.security.telemetry)
+    spdlog::warn("isolation: the telemetry domain is secured and the listen is unauthenticated: another secured "
+                 "run on these domains would not be heard (only unsecured ones are); give each secured run its own domains");
   r.requested_control = e.control_domain;
   r.requested_telemetry = e.telemetry_domain;
   const auto t0 = std::chrono::steady_clock::now();

@@ -9,6 +9,8 @@
 //               each listened to in turn) and says so on its first output line and in launcher.json.
 // The listen is a check, not a lock: two launches started within one window of each other can
 // both see the pair free (documented in README "Running it as a distributed system").
+// The listen is unauthenticated: it cannot hear a run whose telemetry domain is secured (the
+// heartbeats are encrypted there); a launch with `security.telemetry` warns so.
 #include <chrono>
 #include <cstdint>
 #include <string>

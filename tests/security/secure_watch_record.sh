@@ -60,6 +60,8 @@ pid=""
 [ "$running_seen" -gt 0 ] || fail "the dashboard never showed a Running service ($answered answers): the watcher did not join the secured telemetry domain"
 echo "dashboard answered $answered times, $running_seen with a service Running"
 grep -q "$pki" "$dir/run/experiment.yaml" || fail "the resolved experiment does not name the PKI: not secured"
+# The isolation listen is unauthenticated: on a secured telemetry domain it says what it cannot hear.
+grep -q "the listen is unauthenticated" "$dir/launch.out" || fail "no warning that the isolation listen cannot hear secured runs"
 python3 - "$dir/run/recording.json" <<'PY' || fail "recording.json: the secured recording is not complete"
 import json, sys
 rep = json.load(open(sys.argv[1]))
