@@ -41,7 +41,7 @@
 
 #include "dcalnet.h"  // idlc output of idl/dcalnet.idl (the driver's own C types)
 
-extern char** environ;
+#include "raw_pingpong_util.hpp"
 
 namespace {
 
@@ -51,7 +51,6 @@ using namespace std::chrono_literals;
 
 constexpr std::uint64_t kStop = ~std::uint64_t{0};
 constexpr std::uint64_t kProbe = std::uint64_t{1} << 62;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
@@ -203,26 +202,17 @@ void ping_on_data(dds_entity_t r, void* arg) {
   }
 }
 
-double quantile(const std::vector<double>& v, double q) {  // nearest rank, v sorted
-  if (v.empty()) return kNaN;
-  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::min(v.size() - 1, k == 0 ? 0 : k - 1)];
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Cyclone DDS ping-pong on the C API alone (reference for the adapter)"};
-  std::string role = "ping", tag, path = "listener";
-  int n = 5000, warmup = 200, domain = -1, timeout_ms = 200;
-  double rate = 1000.0;
-  app.add_option("--role", role, "ping (default) or pong (internal)")->check(CLI::IsMember({"ping", "pong"}));
-  app.add_option("-n,--samples", n, "timed round trips")->check(CLI::PositiveNumber);
-  app.add_option("--warmup", warmup, "untimed round trips first")->check(CLI::NonNegativeNumber);
-  app.add_option("--rate", rate, "ping rate [Hz]")->check(CLI::PositiveNumber);
-  app.add_option("--timeout-ms", timeout_ms, "an echo later than this counts as lost")->check(CLI::PositiveNumber);
-  app.add_option("--domain", domain, "DDS domain (default: 100 + pid % 100)");
-  app.add_option("--tag", tag, "pong role: topic suffix");
+  std::string path = "listener";
+  raw_pingpong::Options o;
+  raw_pingpong::add_options(app, o);
+  std::string& role = o.role;
+  std::string& tag = o.tag;
+  int &n = o.n, &warmup = o.warmup, &domain = o.domain, &timeout_ms = o.timeout_ms;
+  double& rate = o.rate;
   app.add_option("--path", path, "delivery path: listener (Cyclone's receive thread) or waitset (the main thread)")
       ->check(CLI::IsMember({"listener", "waitset"}));
   CLI11_PARSE(app, argc, argv);
@@ -238,20 +228,8 @@ int main(int argc, char** argv) {
     if (l) dds_delete_listener(l);
     std::vector<std::string> args{"raw_cyclone_pingpong", "--role", "pong", "--domain", std::to_string(domain),
                                   "--tag", tag, "--path", path};
-    std::vector<char*> cargs;
-    for (auto& a : args) cargs.push_back(a.data());
-    cargs.push_back(nullptr);
-    pid_t child = -1;
-    if (posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, cargs.data(), environ) != 0)
-      throw std::runtime_error("posix_spawn of the ponger failed");
-    auto reap = [&] {
-      int st = 0;
-      for (int k = 0; k < 300 && waitpid(child, &st, WNOHANG) == 0; ++k) std::this_thread::sleep_for(10ms);
-      if (waitpid(child, &st, WNOHANG) == 0) {
-        kill(child, SIGKILL);
-        waitpid(child, &st, 0);
-      }
-    };
+    const pid_t child = raw_pingpong::spawn_self(std::move(args));
+    const auto reap = [child] { raw_pingpong::reap(child); };
     // Waitset path: this thread takes the echoes itself, until `done` or the time is up.
     auto take_echoes = [&](std::chrono::nanoseconds for_at_most, auto done) {
       const auto until = Clock::now() + for_at_most;
@@ -314,16 +292,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < 3; ++k) dds_write(node.w, &m);
     dds_wait_for_acks(node.w, DDS_SECS(2));
     reap();
-    std::sort(rtt.begin(), rtt.end());
-    double sum = 0;
-    for (double v : rtt) sum += v;
-    std::printf("RESULT pair=cyclone-raw/%s samples=%zu lost=%d median_us=%.1f p99_us=%.1f mean_us=%.1f "
-                "min_us=%.1f max_us=%.1f\n",
-                path.c_str(), rtt.size(), lost, quantile(rtt, 0.5), quantile(rtt, 0.99),
-                rtt.empty() ? kNaN : sum / static_cast<double>(rtt.size()), rtt.empty() ? kNaN : rtt.front(),
-                rtt.empty() ? kNaN : rtt.back());
-    std::fflush(stdout);
-    return rtt.empty() ? 1 : 0;
+    return raw_pingpong::print_result("cyclone-raw/" + path, std::move(rtt), lost);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "raw_cyclone_pingpong: %s\n", e.what());
     return 2;

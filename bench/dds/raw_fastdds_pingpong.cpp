@@ -45,7 +45,7 @@
 
 #include "dcalnetPubSubTypes.h"  // fastddsgen output of idl/dcalnet.idl (this target only)
 
-extern char** environ;
+#include "raw_pingpong_util.hpp"
 
 namespace {
 
@@ -57,7 +57,6 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 constexpr unsigned long long kStop = ~0ULL;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr unsigned long long kProbe = 1ULL << 62;
 
 std::int64_t now_ns() {
@@ -159,26 +158,16 @@ int run_pong(int domain, const std::string& tag) {
   return pong.stop ? 0 : 1;
 }
 
-double quantile(const std::vector<double>& v, double q) {  // nearest rank, v sorted
-  if (v.empty()) return kNaN;
-  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::min(v.size() - 1, k == 0 ? 0 : k - 1)];
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Fast DDS ping-pong on the vendor API alone (reference for the adapter)"};
-  std::string role = "ping", tag;
-  int n = 5000, warmup = 200, domain = -1, timeout_ms = 200;
-  double rate = 1000.0;
-  app.add_option("--role", role, "ping (default) or pong (internal)")->check(CLI::IsMember({"ping", "pong"}));
-  app.add_option("-n,--samples", n, "timed round trips")->check(CLI::PositiveNumber);
-  app.add_option("--warmup", warmup, "untimed round trips first")->check(CLI::NonNegativeNumber);
-  app.add_option("--rate", rate, "ping rate [Hz]")->check(CLI::PositiveNumber);
-  app.add_option("--timeout-ms", timeout_ms, "an echo later than this counts as lost")->check(CLI::PositiveNumber);
-  app.add_option("--domain", domain, "DDS domain (default: 100 + pid % 100)");
-  app.add_option("--tag", tag, "pong role: topic suffix");
+  raw_pingpong::Options o;
+  raw_pingpong::add_options(app, o);
+  std::string& role = o.role;
+  std::string& tag = o.tag;
+  int &n = o.n, &warmup = o.warmup, &domain = o.domain, &timeout_ms = o.timeout_ms;
+  double& rate = o.rate;
   CLI11_PARSE(app, argc, argv);
   try {
     if (domain < 0) domain = 100 + static_cast<int>(getpid() % 100);
@@ -188,20 +177,8 @@ int main(int argc, char** argv) {
     Node node(domain, "raw/ping/" + tag, "raw/pong/" + tag, &ping);
     std::vector<std::string> args{"raw_fastdds_pingpong", "--role", "pong", "--domain", std::to_string(domain),
                                   "--tag", tag};
-    std::vector<char*> cargs;
-    for (auto& a : args) cargs.push_back(a.data());
-    cargs.push_back(nullptr);
-    pid_t child = -1;
-    if (posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, cargs.data(), environ) != 0)
-      throw std::runtime_error("posix_spawn of the ponger failed");
-    auto reap = [&] {
-      int st = 0;
-      for (int k = 0; k < 300 && waitpid(child, &st, WNOHANG) == 0; ++k) std::this_thread::sleep_for(10ms);
-      if (waitpid(child, &st, WNOHANG) == 0) {
-        kill(child, SIGKILL);
-        waitpid(child, &st, 0);
-      }
-    };
+    const pid_t child = raw_pingpong::spawn_self(std::move(args));
+    const auto reap = [child] { raw_pingpong::reap(child); };
     Msg m;
     m.robot_id(1);
     m.q({0.0, 0.0});
@@ -246,15 +223,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < 3; ++k) node.w->write(&m);
     node.w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     reap();
-    std::sort(rtt.begin(), rtt.end());
-    double sum = 0;
-    for (double v : rtt) sum += v;
-    std::printf("RESULT pair=fastdds-raw samples=%zu lost=%d median_us=%.1f p99_us=%.1f mean_us=%.1f min_us=%.1f "
-                "max_us=%.1f\n",
-                rtt.size(), lost, quantile(rtt, 0.5), quantile(rtt, 0.99),
-                rtt.empty() ? kNaN : sum / static_cast<double>(rtt.size()), rtt.empty() ? kNaN : rtt.front(),
-                rtt.empty() ? kNaN : rtt.back());
-    return rtt.empty() ? 1 : 0;
+    return raw_pingpong::print_result("fastdds-raw", std::move(rtt), lost);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "raw_fastdds_pingpong: %s\n", e.what());
     return 2;
