@@ -27,21 +27,6 @@ gtest_discover_tests(test_lockstep_faults PROPERTIES LABELS unit DISCOVERY_TIMEO
 # The same faults over DDS (label `system`): `launch --mode lockstep` = `sim --experiment`, byte for
 # byte, on Cyclone and mixed vendors; sim refuses process faults.
 if(DCALNET_BUILD_DDS)
-  add_executable(test_lockstep_faults_dds test_lockstep_faults_dds.cpp ${PROJECT_SOURCE_DIR}/tests/system/system_util.cpp)
-  target_include_directories(test_lockstep_faults_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/system)
-  target_link_libraries(test_lockstep_faults_dds PRIVATE dcalnet::launcher_proc dcalnet::loop dcalnet::sim
-    dcalnet::scenario nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
-  target_compile_definitions(test_lockstep_faults_dds PRIVATE
-    DCALNET_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
-    DCALNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    DCALNET_TEST_RUNS_DIR="${CMAKE_BINARY_DIR}/test-runs")
-  dcalnet_set_warnings(test_lockstep_faults_dds)
-  foreach(t dcalnet dcalnet_planner_exe dcalnet_controller_exe dcalnet_plant_exe dcalnet_monitor_exe
-            dcalnet_telemetry_exe)
-    if(TARGET ${t})
-      add_dependencies(test_lockstep_faults_dds ${t})
-    endif()
-  endforeach()
-  gtest_discover_tests(test_lockstep_faults_dds PROPERTIES LABELS system RUN_SERIAL TRUE TIMEOUT 300
-    DISCOVERY_TIMEOUT 60)
+  dcalnet_system_test(test_lockstep_faults_dds SOURCES test_lockstep_faults_dds.cpp LABEL system TIMEOUT 300 SERIAL
+    LIBS dcalnet::launcher_proc dcalnet::loop dcalnet::sim dcalnet::scenario)
 endif()

@@ -38,23 +38,10 @@ endif()
 # test_secure_system (label system, serial): secured `dcalnet launch` runs — the lockstep identity
 # on Cyclone, Fast DDS and mixed vendors, and forgers on the control domain.
 if(DCALNET_BUILD_DDS AND TARGET dcalnet::launcher)
-  add_executable(test_secure_system test_secure_system.cpp ${PROJECT_SOURCE_DIR}/tests/system/system_util.cpp)
-  target_include_directories(test_secure_system PRIVATE ${PROJECT_SOURCE_DIR}/tests/system)
-  target_link_libraries(test_secure_system PRIVATE dcalnet::launcher dcalnet::launcher_proc dcalnet::loop
-    dcalnet::experiment dcalnet::scenario dcalnet::hosts nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
-  target_compile_definitions(test_secure_system PRIVATE
-    DCALNET_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
-    DCALNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    DCALNET_TEST_RUNS_DIR="${CMAKE_BINARY_DIR}/test-runs"
-    DCALNET_TEST_PKI_DIR="${CMAKE_BINARY_DIR}/test-pki"
-    DCALNET_SECURE_PEER="$<TARGET_FILE:secure_peer>")
-  dcalnet_set_warnings(test_secure_system)
-  foreach(t dcalnet dcalnet_planner_exe dcalnet_controller_exe dcalnet_plant_exe dcalnet_monitor_exe secure_peer)
-    if(TARGET ${t})
-      add_dependencies(test_secure_system ${t})
-    endif()
-  endforeach()
-  gtest_discover_tests(test_secure_system PROPERTIES LABELS system RUN_SERIAL TRUE TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+  dcalnet_system_test(test_secure_system SOURCES test_secure_system.cpp LABEL system TIMEOUT 300 SERIAL
+    LIBS dcalnet::launcher dcalnet::launcher_proc dcalnet::loop dcalnet::experiment dcalnet::scenario dcalnet::hosts
+    DEFINES DCALNET_TEST_PKI_DIR="${CMAKE_BINARY_DIR}/test-pki" DCALNET_SECURE_PEER="$<TARGET_FILE:secure_peer>"
+    DEPENDS secure_peer)
 endif()
 
 # security_wire (label hosts: root, namespaces made and removed by the script, under netguard):

@@ -13,21 +13,6 @@ include(GoogleTest)
 gtest_discover_tests(test_study PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 if(DCALNET_BUILD_DDS)
-  # The launch helpers of the system tests (tests/system/system_util.*) are reused as they are.
-  add_executable(test_study_dds test_identity.cpp test_validate.cpp ${PROJECT_SOURCE_DIR}/tests/system/system_util.cpp)
-  target_include_directories(test_study_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests/system)
-  target_link_libraries(test_study_dds PRIVATE dcalnet::launcher_proc dcalnet::loop dcalnet::sim
-    dcalnet::scenario nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
-  target_compile_definitions(test_study_dds PRIVATE
-    DCALNET_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
-    DCALNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    DCALNET_TEST_RUNS_DIR="${CMAKE_BINARY_DIR}/test-runs")
-  dcalnet_set_warnings(test_study_dds)
-  foreach(t dcalnet dcalnet_planner_exe dcalnet_controller_exe dcalnet_plant_exe dcalnet_monitor_exe)
-    if(TARGET ${t})
-      add_dependencies(test_study_dds ${t})
-    endif()
-  endforeach()
-  gtest_discover_tests(test_study_dds PROPERTIES LABELS system RUN_SERIAL TRUE TIMEOUT 300
-    DISCOVERY_TIMEOUT 60)
+  dcalnet_system_test(test_study_dds SOURCES test_identity.cpp test_validate.cpp LABEL system TIMEOUT 300 SERIAL
+    LIBS dcalnet::launcher_proc dcalnet::loop dcalnet::sim dcalnet::scenario)
 endif()
