@@ -9,6 +9,7 @@
 #include <string>
 
 #include "experiment/experiment.hpp"
+#include "experiment_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace dcalnet;
@@ -16,36 +17,11 @@ using experiment::ExperimentError;
 
 namespace {
 
-void write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-}
+using test::write;
 
-/// A private folder laid out like deploy/: scenarios/, qos/, dds/, links/, experiments/.
-class ExperimentFile : public ::testing::Test {
+/// Experiment files in a private deploy/-like folder (experiment_dir.hpp).
+class ExperimentFile : public test::ExperimentDir {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("dcalnet-exp-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
-    write(dir_ / "scenarios/short.yaml",
-          "name: short\ntiming: {duration: 0.5}\ndisturbances: {d_q: {amplitude: 5.0, "
-          "frequency_hz: 2.0}}\nseed: 7\n");
-    write(dir_ / "qos/dcalnet.yaml", "# contents are the DDS adapter's business\n");
-    write(dir_ / "dds/loopback.yaml", "# idem\n");
-    write(dir_ / "links/lossy.yaml", "state:\n  loss: {model: bernoulli, p: 0.05}\ncommand:\n  delay_s: 0.002\n");
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  /// The minimal valid experiment, plus `extra` top-level YAML.
-  fs::path experiment(const std::string& extra, const std::string& name = "exp.yaml") {
-    const fs::path p = dir_ / "experiments" / name;
-    write(p, "scenario: ../scenarios/short.yaml\ndds: {qos: ../qos/dcalnet.yaml, transport: "
-             "../dds/loopback.yaml}\n" + extra);
-    return p;
-  }
-
   /// Loads and expects an ExperimentError on `key` with `value`; returns it for more checks.
   ExperimentError expect_error(const fs::path& file, const std::string& key,
                                const std::string& value) {
@@ -62,8 +38,6 @@ class ExperimentFile : public ::testing::Test {
     ADD_FAILURE() << "no ExperimentError for " << key << " = " << value;
     return ExperimentError("no error");
   }
-
-  fs::path dir_;
 };
 
 TEST_F(ExperimentFile, MinimalFileTakesTheDefaults) {

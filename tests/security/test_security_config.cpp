@@ -11,6 +11,7 @@
 
 #include "experiment/experiment.hpp"
 #include "hosts/security_dds.hpp"
+#include "../experiment/experiment_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace dcalnet;
@@ -18,28 +19,10 @@ using experiment::ExperimentError;
 
 namespace {
 
-void write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-}
+using test::write;
 
-class SecurityKey : public ::testing::Test {
+class SecurityKey : public test::ExperimentDir {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) / ("dcalnet-seckey-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(dir_);
-    write(dir_ / "scenarios/short.yaml", "name: short\ntiming: {duration: 0.5}\nseed: 7\n");
-    write(dir_ / "qos/dcalnet.yaml", "# contents are the DDS adapter's business\n");
-    write(dir_ / "dds/loopback.yaml", "# idem\n");
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path experiment(const std::string& extra) {
-    const fs::path p = dir_ / "experiments/exp.yaml";
-    write(p, "scenario: ../scenarios/short.yaml\ndds: {qos: ../qos/dcalnet.yaml, transport: ../dds/loopback.yaml}\n" +
-                 extra);
-    return p;
-  }
   void expect_error(const fs::path& file, const std::string& key, const std::string& value) {
     try {
       experiment::load_experiment(file);
@@ -51,7 +34,6 @@ class SecurityKey : public ::testing::Test {
       EXPECT_GT(e.line(), 0) << e.what();
     }
   }
-  fs::path dir_;
 };
 
 TEST_F(SecurityKey, AbsentMeansOffAndTheDefaultFolderIsTheBuildTrees) {
