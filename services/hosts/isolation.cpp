@@ -1,5 +1,6 @@
 #include "hosts/isolation.hpp"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -51,7 +52,12 @@ std::vector<ForeignExperiment> listen_for_other_experiments(const experiment::Ex
   const auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   dds::HeartbeatMsg hb;
   dds::JointStateMsg js;
-  while (std::chrono::steady_clock::now() < end) {
+  // A run heard only by its plant's joint_state (the control domain matched first) has no name yet:
+  // listen up to one more window for a heartbeat, so that a refusal can name it.
+  const auto nameless = [&] {
+    return !out.empty() && std::none_of(out.begin(), out.end(), [](const ForeignExperiment& f) { return !f.experiment.empty(); });
+  };
+  for (auto now = t0; now < end || (nameless() && now < end + window); now = std::chrono::steady_clock::now()) {
     for (auto& ear : ears) {
       while (ear.hb->take(hb))
         if (seen_hb.insert({ear.domain, hb.service, hb.pid}).second)

@@ -38,7 +38,8 @@ struct ForeignExperiment {
   std::string describe() const;     ///< "experiment 'x' (experiment_id 1) on domain 41: its plant, pid 123"
 };
 
-/// Listens on (control, telemetry) with `e`'s backend, transport and QoS files for `window`: one
+/// Listens on (control, telemetry) with `e`'s backend, transport and QoS files for `window` (up
+/// to one more while what it heard has no name yet: a joint_state but no heartbeat): one
 /// entry per service of another run (heartbeats on either domain, the plant's joint_state on
 /// either). Throws what the DDS layer throws (bad transport/QoS file, unknown backend).
 std::vector<ForeignExperiment> listen_for_other_experiments(const experiment::Experiment& e, int control,
