@@ -40,6 +40,10 @@ const config::Schema<TransportFile>& file_schema() {
     t.integer("max_participants_per_host", &T::max_participants_per_host).ge(1).le(120)
         .why("each participant index takes a port pair; 120 stays inside one domain's port range.")
         .required().doc("Participants one host may run.");
+    t.integer("telemetry_batch_ms", &T::telemetry_batch_ms).ge(0).le(100)
+        .why("a sample may reach a reader this much later; beyond 100 ms a live view lags visibly.")
+        .doc("Services pack each telemetry writer's samples of this period into one datagram (Cyclone DDS; "
+             "Fast DDS sends each at once); 0 = one datagram per sample. The control domain is never batched.");
     t.boolean("honour_user_config", &T::honour_user_config).required()
         .doc("Respect a user's CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE (with a warning).");
     t.check([](const T& v, const config::Check& c) {

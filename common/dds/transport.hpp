@@ -26,6 +26,17 @@ struct TransportConfig {
   /// recorder, so that a burst does not overflow the kernel buffer: UdpRcvbufErrors). The kernel
   /// grants at most net.core.rmem_max; both vendors accept what they get.
   int socket_receive_buffer_bytes = 0;
+  /// Telemetry write batching [ms] (transport-file key, optional; 0 = off): a service's telemetry
+  /// participant (services/svc/node.cpp) packs what each of its writers writes within one period
+  /// into one datagram instead of one datagram per sample, so that a reader of the 1 kHz
+  /// telemetry streams (monitor, recorder, watcher) wakes once per period and writer, not once per
+  /// sample. Samples reach readers up to this much later; the control domain is never batched.
+  int telemetry_batch_ms = 25;
+  /// Write batching of this participant [ms] (0 = off; not a transport-file key: ServiceNode sets
+  /// it from telemetry_batch_ms on its telemetry participant). Cyclone: Internal/WriteBatch and a
+  /// flush of every writer each period, before an acknowledgment wait and when a writer goes
+  /// away. Fast DDS 2.9 has no write batching: its driver sends each sample at once (and says so).
+  int write_batch_ms = 0;
 };
 
 /// A bad transport file: "file:line: transport.<key> = 'value': reason" (a config::Error).

@@ -9,3 +9,4 @@ transport:
   shared_memory: false               # Fast DDS SHM transport (Cyclone: ignored)
   max_participants_per_host: 32      # Cyclone MaxAutoParticipantIndex, Fast maxInitialPeersRange
   honour_user_config: true
+  telemetry_batch_ms: 25             # services send telemetry in 25 ms batches (Cyclone; 0 = per sample)

@@ -34,6 +34,8 @@ ServiceNode::ServiceNode(std::string service, const experiment::Experiment& e, d
   const auto config = [&](hosts::SecuredDomain d) {
     dds::ParticipantConfig c;
     c.transport = transport;
+    // telemetry goes in batches (TransportConfig::telemetry_batch_ms); the loop never waits on it
+    c.transport.write_batch_ms = d == hosts::SecuredDomain::Telemetry ? transport.telemetry_batch_ms : 0;
     c.security = hosts::participant_security(e_, d, service_, dds::to_string(backend_));
     return c;
   };

@@ -54,7 +54,8 @@ add_executable(dds_probe dds_probe.cpp)
 target_link_libraries(dds_probe PRIVATE dcalnet::dds dcalnet_dds_probe_samples CLI11::CLI11)
 dcalnet_set_warnings(dds_probe)
 
-add_executable(test_dds test_contract.cpp test_dds_roundtrip.cpp test_dds_table.cpp test_dds_qos.cpp)
+add_executable(test_dds test_contract.cpp test_dds_roundtrip.cpp test_dds_table.cpp test_dds_qos.cpp
+                        test_write_batch.cpp)
 target_link_libraries(test_dds PRIVATE dcalnet::dds dcalnet_dds_probe_samples GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_dds PRIVATE DCALNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                             DCALNET_DDS_PROBE="$<TARGET_FILE:dds_probe>")

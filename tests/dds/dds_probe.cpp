@@ -45,6 +45,7 @@ struct Options {
   int domain = 0;
   std::uint64_t count = 0;
   int timeout_ms = 30000;
+  int batch_ms = 0, period_us = 0;
   probe::TableShape shape;
 };
 
@@ -71,7 +72,9 @@ int publish(dds::Participant& p, const Options& o, const dds::QosProfile& qos) {
     print_event("pub", e);
   });
   const auto timeout = std::chrono::milliseconds(o.timeout_ms);
-  if (qos.durability == dds::QosProfile::Durability::Volatile && !w->wait_for_readers(1, timeout)) {
+  // --period-us: a stream (one sample per period) to a reader that is there, as the services write
+  const bool wait_first = qos.durability == dds::QosProfile::Durability::Volatile || o.period_us > 0;
+  if (wait_first && !w->wait_for_readers(1, timeout)) {
     std::printf("pub: no reader matched within %d ms\n", o.timeout_ms);
     return 2;
   }
@@ -80,6 +83,7 @@ int publish(dds::Participant& p, const Options& o, const dds::QosProfile& qos) {
       std::printf("pub: write %llu failed\n", static_cast<unsigned long long>(i));
       return 3;
     }
+    if (o.period_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(o.period_us));
   }
   std::printf("pub: wrote %llu samples\n", static_cast<unsigned long long>(o.count));
   std::fflush(stdout);
@@ -193,7 +197,9 @@ int run(const Options& o) {
   const auto backend = dds::backend_from_string(o.backend);
   if (!backend) throw std::invalid_argument("--backend '" + o.backend + "': expected cyclone or fastdds");
   const dds::QosProfile qos = dds::load_qos_profile(o.qos_file, o.profile);
-  auto p = dds::Participant::create(*backend, o.domain);
+  dds::TransportConfig transport;
+  transport.write_batch_ms = o.batch_ms;
+  auto p = dds::Participant::create(*backend, o.domain, transport);
   return o.role == "pub" ? publish<T>(*p, o, qos) : subscribe<T>(*p, o, qos);
 }
 
@@ -224,6 +230,10 @@ int main(int argc, char** argv) {
   app.add_option("--ready-file", o.ready_file, "pub: file written once every sample is written");
   app.add_option("--stop-file", o.stop_file, "pub: exit (once acknowledged) when this file exists");
   app.add_option("--timeout-ms", o.timeout_ms, "give up after this long");
+  app.add_option("--batch-ms", o.batch_ms, "pub: write batching period (TransportConfig::write_batch_ms)")
+      ->check(CLI::Range(0, 1000));
+  app.add_option("--period-us", o.period_us, "pub: wait for a reader, then write one sample per period")
+      ->check(CLI::Range(0, 1000000));
   app.add_option("--mode", o.mode, "sub: poll | listen")->check(CLI::IsMember({"poll", "listen"}));
   CLI11_PARSE(app, argc, argv);
   if (o.shape.total_rows > 0) {

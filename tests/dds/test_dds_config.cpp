@@ -247,6 +247,19 @@ TEST(TransportLoader, LoopbackFileIsTheDefault) {
   EXPECT_EQ(t.shared_memory, d.shared_memory);
   EXPECT_EQ(t.max_participants_per_host, d.max_participants_per_host);
   EXPECT_EQ(t.honour_user_config, d.honour_user_config);
+  EXPECT_EQ(t.telemetry_batch_ms, d.telemetry_batch_ms);
+  EXPECT_EQ(t.write_batch_ms, 0) << "a file never batches a participant by itself: ServiceNode does, for telemetry";
+}
+
+TEST(TransportLoader, TelemetryBatchIsOptionalAndBounded) {
+  TempFile f(kGoodTransport);
+  EXPECT_EQ(dds::load_transport(f.path()).telemetry_batch_ms, dds::TransportConfig{}.telemetry_batch_ms);
+  TempFile off(std::string(kGoodTransport) + "  telemetry_batch_ms: 0\n");
+  EXPECT_EQ(dds::load_transport(off.path()).telemetry_batch_ms, 0);
+  expect_names(transport_error(std::string(kGoodTransport) + "  telemetry_batch_ms: 500\n"),
+               {"transport.telemetry_batch_ms = '500'"});
+  expect_names(transport_error(std::string(kGoodTransport) + "  telemetry_batch_ms: -1\n"),
+               {"transport.telemetry_batch_ms = '-1'"});
 }
 
 TEST(TransportLoader, ExampleMultihostLoadsAndNamesNoRealNic) {

@@ -133,10 +133,18 @@ TEST_P(HostsIdentity, ThreeNamespaceHostsReproduceTheInProcessRun) {
   EXPECT_EQ(h.at("placement").at("plant"), "plant-host");
   EXPECT_EQ(h.at("placement").at("controller"), "control-host");
   EXPECT_EQ(h.at("placement").at("monitor"), "ops-host");
-  for (const char* host : {"plant-host", "control-host", "ops-host"}) {
+  for (const char* host : {"plant-host", "control-host"}) {
     const json& p = h.at("wire").at("ports").at(host);
-    // At 1 joint_state / step, the plant's port alone carries more than one frame per step.
+    // A joint_state and a torque_command per step cross the plant's and the controller's ports
+    // (the control domain is never batched): more than one frame per step.
     EXPECT_GT(p.at("udp_frames_sent").get<long>() + p.at("udp_frames_received").get<long>(), 4000) << host;
+  }
+  {
+    // The monitor's host gets the telemetry, which goes in batches (transport telemetry_batch_ms):
+    // fewer frames than samples, but every sample's bytes — param_estimate, plant_truth and
+    // applied_torque at each of the 4 000 steps, > 100 bytes each.
+    const json& p = h.at("wire").at("ports").at("ops-host");
+    EXPECT_GT(p.at("udp_bytes_received").get<long>(), 3 * 4000 * 100) << p.dump();
   }
   for (const auto& p : r.launcher.at("processes")) {
     const auto& cmd = p.at("command");
@@ -346,9 +354,9 @@ TEST_F(HostsTest, WireLossAtThePlantsHostIsReportedAsWireDropsRepairsAndWhatTheA
   EXPECT_TRUE(r.status.ok() || r.status.code == 4) << r.status.text() << "\n" << r.log;
   const json& f = r.launcher.at("faults").at(0);
   EXPECT_EQ(f.at("how"), "wire");
-  // Over 6 s the rule sees > 20 000 frames (1 kHz state, command and truth alone): σ of the
-  // fraction < 0.2 %, so the issue's ± 1 % is > 5σ.
-  EXPECT_GT(f.at("wire").at("seen").get<std::uint64_t>(), 20000u) << f.dump();
+  // Over 6 s the rule sees > 12 000 frames (1 kHz state and command alone; the telemetry goes in
+  // batches): σ of the fraction ≤ 0.2 %, so the issue's ± 1 % is ≥ 5σ.
+  EXPECT_GT(f.at("wire").at("seen").get<std::uint64_t>(), 12000u) << f.dump();
   EXPECT_NEAR(f.at("wire").at("fraction").get<double>(), 0.05, 0.01) << f.dump();
   const json& rel = r.launcher.at("hosts").at("wire").at("reliable");
   ASSERT_EQ(rel.size(), 2u) << rel.dump();

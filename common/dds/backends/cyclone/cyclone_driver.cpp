@@ -13,6 +13,12 @@
 //   (Cyclone's serializer still allocates its serdata per sample). Every status event goes to the
 //   contract from Cyclone's listener thread; wait_for_data() blocks on a waitset with a read
 //   condition, owned by the caller's thread.
+// Write batching (TransportConfig::write_batch_ms > 0, a service's telemetry participant): the
+//   domain is configured with Internal/WriteBatch, so a write queues its DATA in the writer's
+//   message pack instead of sending it; the pack goes out when it is full, or when the
+//   participant's flusher thread calls dds_write_flush on every writer each period, or before an
+//   acknowledgment wait, or when the writer is deleted. One datagram then carries a period's
+//   samples of one writer, and a reader's receive thread wakes once for all of them.
 #include <dds/dds.h>
 
 #include <spdlog/spdlog.h>
@@ -23,12 +29,16 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <condition_variable>
 #include <cstring>
 #include <limits>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -195,11 +205,53 @@ class Endpoint {
 
 Endpoint* self(void* arg) { return static_cast<Endpoint*>(arg); }
 
+/// The writers of a write-batching participant, flushed every period by one thread (see the top).
+/// A sample flushed only when its writer goes can still be lost by a reader that handles the
+/// writer's deletion first (discovery has its own socket): the services keep their writers a
+/// grace period after their last samples (svc/lifecycle.cpp), far longer than this period.
+class Flusher {
+ public:
+  explicit Flusher(std::chrono::milliseconds period) : period_(period), thread_([this] { run(); }) {}
+  ~Flusher() {
+    {
+      std::lock_guard lk(m_);
+      quit_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  Flusher(const Flusher&) = delete;
+  Flusher& operator=(const Flusher&) = delete;
+  void add(dds_entity_t w) {
+    std::lock_guard lk(m_);
+    writers_.insert(w);
+  }
+  /// After this returns the thread no longer touches `w` (it is flushed here one last time).
+  void remove(dds_entity_t w) {
+    std::lock_guard lk(m_);
+    writers_.erase(w);
+    dds_write_flush(w);
+  }
+
+ private:
+  void run() {
+    std::unique_lock lk(m_);
+    while (!cv_.wait_for(lk, period_, [this] { return quit_; }))
+      for (const dds_entity_t w : writers_) dds_write_flush(w);  // only sends what is queued
+  }
+  std::chrono::milliseconds period_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool quit_ = false;
+  std::set<dds_entity_t> writers_;
+  std::thread thread_;
+};
+
 class CycloneWriter final : public driver::WriterDriver {
  public:
   CycloneWriter(dds_entity_t pp, const TypeInfo& type, const std::string& topic, const QosProfile& qos,
-                driver::Listener& listener)
-      : ep_(pp, type, topic, qos, listener),
+                driver::Listener& listener, Flusher* flusher)
+      : ep_(pp, type, topic, qos, listener), flusher_(flusher),
         sample_((ep_.t_.desc->m_size + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t)) {
     const CQos q(qos);
     dds_listener_t* l = dds_create_listener(&ep_);
@@ -218,7 +270,13 @@ class CycloneWriter final : public driver::WriterDriver {
     ep_.entity_ = dds_create_writer(pp, ep_.topic_, q.get(), l);
     dds_delete_listener(l);
     if (ep_.entity_ < 0) fail("dds_create_writer('" + topic + "', profile '" + qos.name + "')", ep_.entity_);
+    if (flusher_ != nullptr) flusher_->add(ep_.entity_);
   }
+  ~CycloneWriter() override {
+    if (flusher_ != nullptr) flusher_->remove(ep_.entity_);  // (sends what is still queued)
+  }
+  CycloneWriter(const CycloneWriter&) = delete;
+  CycloneWriter& operator=(const CycloneWriter&) = delete;
 
   bool write(const void* sample, std::string& why) override {
     std::lock_guard lock(m_);  // the C sample is per writer
@@ -237,11 +295,13 @@ class CycloneWriter final : public driver::WriterDriver {
   }
   QosProfile qos() const override { return read_qos(ep_.entity_); }
   bool wait_for_acks(std::chrono::nanoseconds timeout) override {
+    if (flusher_ != nullptr) dds_write_flush(ep_.entity_);  // a queued sample cannot be acknowledged
     return dds_wait_for_acks(ep_.entity_, to_ns(timeout)) == DDS_RETCODE_OK;
   }
 
  private:
   Endpoint ep_;
+  Flusher* flusher_;  ///< the participant's, when it batches writes
   std::mutex m_;
   std::vector<std::max_align_t> sample_;  ///< idlc's C struct (aliases the caller's sample)
 };
@@ -390,6 +450,10 @@ std::string cyclone_config(const TransportConfig& t) {
                                 std::to_string(t.socket_receive_buffer_bytes) + " < 0");
   if (t.socket_receive_buffer_bytes > 0)  // request this much, accept what the kernel grants
     x += "<SocketReceiveBufferSize min=\"default\" max=\"" + std::to_string(t.socket_receive_buffer_bytes) + "B\"/>";
+  if (t.write_batch_ms < 0 || t.write_batch_ms > 1000)
+    throw std::invalid_argument("TransportConfig: write_batch_ms " + std::to_string(t.write_batch_ms) +
+                                " not in [0, 1000]");
+  if (t.write_batch_ms > 0) x += "<WriteBatch>true</WriteBatch>";  // flushed by the participant's Flusher
   x += "</Internal>";
   x += "</Domain></CycloneDDS>";
   return x;
@@ -494,6 +558,10 @@ class CycloneParticipant final : public driver::ParticipantDriver {
       DomainRegistry::instance().acquire(domain_id, cyclone_config(transport));
       owns_domain_ref_ = true;
     }
+    // Also under a user's CYCLONEDDS_URI: whether that file batches or not, flushing is then
+    // harmless (a writer with nothing queued sends nothing) and a batching one needs it.
+    if (transport.write_batch_ms > 0)
+      flusher_ = std::make_unique<Flusher>(std::chrono::milliseconds(transport.write_batch_ms));
     dds_qos_t* pq = config.security.enabled() ? security_qos(config.security) : nullptr;
     pp_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), pq, nullptr);
     if (pq) dds_delete_qos(pq);
@@ -508,6 +576,7 @@ class CycloneParticipant final : public driver::ParticipantDriver {
     }
   }
   ~CycloneParticipant() override {
+    flusher_.reset();  // (its writers are gone: the contract destroys them first)
     dds_delete(pp_);  // also deletes any entity still alive (their own delete is then a no-op)
     if (owns_domain_ref_) DomainRegistry::instance().release(domain_id_);
   }
@@ -518,7 +587,7 @@ class CycloneParticipant final : public driver::ParticipantDriver {
   int domain_id() const override { return domain_id_; }
   std::unique_ptr<driver::WriterDriver> create_writer(const TypeInfo& type, const std::string& topic,
                                                       const QosProfile& qos, driver::Listener& l) override {
-    return std::make_unique<CycloneWriter>(pp_, type, topic, qos, l);
+    return std::make_unique<CycloneWriter>(pp_, type, topic, qos, l, flusher_.get());
   }
   std::unique_ptr<driver::ReaderDriver> create_reader(const TypeInfo& type, const std::string& topic,
                                                       const QosProfile& qos, driver::Listener& l) override {
@@ -529,6 +598,7 @@ class CycloneParticipant final : public driver::ParticipantDriver {
   int domain_id_;
   bool owns_domain_ref_ = false;
   dds_entity_t pp_ = 0;
+  std::unique_ptr<Flusher> flusher_;
 };
 
 }  // namespace

@@ -80,6 +80,13 @@ void configure_transport(fdds::DomainParticipantQos& pq, const TransportConfig& 
     udp->receiveBufferSize = static_cast<std::uint32_t>(t.socket_receive_buffer_bytes);
     pq.transport().listen_socket_buffer_size = static_cast<std::uint32_t>(t.socket_receive_buffer_bytes);
   }
+  if (t.write_batch_ms > 0) {  // TransportConfig::write_batch_ms: Cyclone only
+    static std::once_flag said;
+    std::call_once(said, [&] {
+      spdlog::info("dds[fastdds]: write batching ({} ms) is not available in Fast DDS 2.9: each sample is sent "
+                   "at once", t.write_batch_ms);
+    });
+  }
   pq.transport().user_transports.push_back(udp);
   if (t.shared_memory) {
     pq.transport().user_transports.push_back(
