@@ -5,8 +5,9 @@
 //   in:   every topic of the topic table (dds/topics.hpp) on the control and telemetry domains,
 //         each with its own QoS profile but keep-all history (web::DdsTap): reliable topics are read
 //         by reliable readers that never overwrite; transient-local ones give their history;
-//         the recorder's own sockets ask --socket-buffer-mb (4 MiB) of receive buffer; one read per
-//         sample (--receive-pace-ms 0: see web::DdsTap for what pacing would risk here)
+//         the recorder's own sockets ask --socket-buffer-mb (4 MiB) of receive buffer; reads in
+//         bursts (--receive-pace-ms 20; web::DdsTap: what pacing costs and how the services make it
+//         lossless)
 //   out:  FILE.mcap (web::McapRecorder); nothing on DDS (read-only); --ready-file once every
 //         --wait-writers topic has a matched writer (launch --record waits for it before Start)
 //   rate: what the writers send (1 kHz per step topic); a chunk at least every --flush-s (1 s), so a
@@ -55,7 +56,7 @@ struct Options {
   double duration_s = 0.0, flush_s = 1.0;
   std::filesystem::path ready_file;
   int socket_buffer_mb = 4;
-  double receive_pace_ms = 0.0;
+  double receive_pace_ms = 20.0;
   std::vector<std::string> wait_writers;
 };
 
@@ -82,8 +83,9 @@ int run(const Options& o) {
   // Its own sockets only (the services keep theirs): room for ~1 s of every topic's datagrams, so
   // that a stall of this process (a chunk write, a page fault) does not overflow the kernel buffer.
   tap_opt.socket_receive_buffer_bytes = o.socket_buffer_mb * (1 << 20);
-  // Off by default: a sample still queued when its writer's participant goes away is dropped by the
-  // vendor (web::DdsTap) — the recording must not lose the last samples of a service that exits.
+  // Bursts of 20 ms by default: a wake-up per datagram was half the recorder's CPU (perf). The
+  // services keep their writers 100 ms after their last samples, so none is still queued here when
+  // its writer goes (web::DdsTap).
   tap_opt.receive_pace_s = o.receive_pace_ms * 1e-3;
   std::vector<web::RecordTopic> topics;
   std::map<std::string, std::size_t> index;
@@ -214,8 +216,8 @@ void register_record(CLI::App& root, Registry& reg) {
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   app->add_option("--receive-pace-ms", o->receive_pace_ms,
-                  "let samples queue this long in the socket buffer before each read burst [ms] (0 = wake per sample; "
-                  "> 0 costs less CPU but can lose the last samples of a service that exits)")
+                  "let samples queue this long in the socket buffer before each read burst [ms] (0 = wake per sample: "
+                  "more CPU; > 0 can lose the last samples of a writer that exits sooner than that after them)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   app->add_option("--ready-file", o->ready_file,

@@ -1,6 +1,7 @@
 #include "svc/lifecycle.hpp"
 
 #include <exception>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -62,6 +63,19 @@ LifecycleOptions lifecycle_options(const experiment::Experiment& /*e*/, const st
   return {};
 }
 
+namespace {
+/// The time a service's last samples have to reach every reader before its writers go (5x the
+/// 20 ms bursts in which `dcalnet record` and `watch` read their sockets).
+constexpr auto kFinalGrace = 100ms;
+
+/// Waits `d` unless a signal comes (beyond those already received): a Stop message does not cut it.
+void final_grace(std::chrono::milliseconds d) {
+  const int signals = stop_signals();
+  for (const auto until = Clock::now() + d; Clock::now() < until && stop_signals() == signals;)
+    std::this_thread::sleep_for(5ms);
+}
+}  // namespace
+
 int run_lifecycle(ServiceNode& node, Lifecycle& s, const LifecycleOptions& opts) {
   bool configured = false;
   try {
@@ -95,8 +109,13 @@ int run_lifecycle(ServiceNode& node, Lifecycle& s, const LifecycleOptions& opts)
     node.mark_final_stats();
     s.publish_stats();  // the run's final counters (ServiceStats.final_sample)
     // Readers that act on the final state (the launcher's report) should have the final counters
-    // by then: another topic, so no order between the two is promised — give them a moment.
-    node.sleep_for(100ms);
+    // by then: another topic, so no order between the two is promised — give them a moment. Kept
+    // also when a Stop ended the run (only another signal cuts it): the writers go right after
+    // it, and a reader that handles a writer's deletion (discovery: its own socket and thread)
+    // before the data still queued in its data socket drops that data — seen as a stopped
+    // controller's final link_stats lost by a recorder reading in 20 ms bursts, 10 ms after it
+    // was written, when Stop cut this wait short.
+    final_grace(kFinalGrace);
     node.set_state(dds::ServiceState::Stopped, last.empty() ? node.detail() : last);
     if (finished && s.lingers()) {
       while (node.sleep_for(100ms)) {

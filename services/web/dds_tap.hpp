@@ -22,11 +22,14 @@
 // source timestamp older than live::ReceivePacer::kBacklogAge) never starts another sleep, so a
 // thread that is behind catches up first, and a thread that is not busy (live::ReceivePacer::kBusy)
 // never sleeps. The price: up to `receive_pace_s` of added delay per sample, reliable writers see
-// this reader's acknowledgements that much later, and — why `record` does not pace by default — a
-// sample still queued when its writer's participant goes away is dropped by the vendor (no writer
-// to match it to): seen as the last best-effort link_stats of an exiting service missing
-// (tests/web/launch_watch_record.sh, 3 runs in 5 with a 20 ms pace). Such a loss is never silent in
-// a recording (the loss table's missing_edges); on the page it is one sample of a view.
+// this reader's acknowledgements that much later, and a sample still queued when its writer goes
+// away is dropped by the vendor: the writer's deletion comes on the discovery socket, handled by
+// another thread, and data of a writer already deleted matches nothing (Cyclone's trace: "DATA(…#2
+// …?"). That lost a stopped controller's final link_stats (6 lockstep runs in 25 with a 20 ms pace),
+// deleted 10 ms after it was written, until the services kept their writers 100 ms after their last
+// samples whatever ended the run (svc/lifecycle.cpp; 0 runs in 25 since). A program that exits
+// sooner can still lose its last samples to a pacing tap: never silently in a recording (the loss
+// table's missing_edges); on the page it is one sample of a view.
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
