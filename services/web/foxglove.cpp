@@ -29,12 +29,18 @@ std::string status(StatusLevel level, const std::string& message, const std::str
   return j.dump();
 }
 
+void message_data_header(std::uint32_t sub, std::uint64_t t_ns, char (&out)[kMessageDataHeader]) {
+  out[0] = '\x01';
+  for (int i = 0; i < 4; ++i) out[1 + i] = static_cast<char>((sub >> (8 * i)) & 0xffu);
+  for (int i = 0; i < 8; ++i) out[5 + i] = static_cast<char>((t_ns >> (8 * i)) & 0xffu);
+}
+
 std::string message_data(std::uint32_t sub, std::uint64_t t_ns, std::string_view payload) {
+  char head[kMessageDataHeader];
+  message_data_header(sub, t_ns, head);
   std::string f;
-  f.reserve(13 + payload.size());
-  f.push_back('\x01');
-  for (int i = 0; i < 4; ++i) f.push_back(static_cast<char>((sub >> (8 * i)) & 0xffu));
-  for (int i = 0; i < 8; ++i) f.push_back(static_cast<char>((t_ns >> (8 * i)) & 0xffu));
+  f.reserve(sizeof head + payload.size());
+  f.append(head, sizeof head);
   f.append(payload);
   return f;
 }

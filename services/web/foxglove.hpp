@@ -3,6 +3,7 @@
 // docs/spec.md), server side, without the socket: the JSON of serverInfo / advertise /
 // unadvertise / status, the binary messageData frame, and parsing of the client's operations.
 // Only json message encoding with jsonschema schemas is offered (Foxglove and Lichtblick plot it).
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -27,6 +28,9 @@ std::string unadvertise(const std::vector<std::uint32_t>& ids);
 std::string status(StatusLevel level, const std::string& message, const std::string& id = "");
 /// Binary frame: 0x01 | u32 subscription id | u64 timestamp ns | payload (little-endian).
 std::string message_data(std::uint32_t subscription_id, std::uint64_t t_ns, std::string_view payload);
+constexpr std::size_t kMessageDataHeader = 13;
+/// The first kMessageDataHeader bytes of message_data into `out` (a server frames the rest in place).
+void message_data_header(std::uint32_t subscription_id, std::uint64_t t_ns, char (&out)[kMessageDataHeader]);
 
 struct Subscribe {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> subs;  ///< (subscription id, channel id)

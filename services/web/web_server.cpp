@@ -62,13 +62,14 @@ double wall_now() {
 }
 
 // ---- a write-coalescing layer under the WebSocket stream ---------------------------------------
-// Beast writes each WebSocket message (frame header + payload) with its own write on the socket: a
-// Foxglove client subscribed to every channel got ~5 000 frames/s, each a sendmsg (perf: the
-// watcher's server thread's largest item). This layer completes beast's writes at once into a
-// buffer; the real write of everything buffered starts when the connection's queue is empty (flush():
-// one tick's burst of frames is one write), when kFlushBytes are buffered, or kFlushDelay after the
-// first unflushed byte (beast's own control frames: pong, close). One real write is in flight at a
-// time; frames stay whole and in order (beast serializes its own writes). The buffered bytes count
+// A write per WebSocket message: a Foxglove client subscribed to every channel got ~5 000 frames/s,
+// each a sendmsg (perf: the watcher's server thread's largest item). This layer takes the session's
+// own bursts of frames (WsSession::write: append()) and completes beast's writes (its control
+// frames) at once into a buffer; the real write of everything buffered starts at the end of a
+// burst (flush(): one tick's burst of frames is one write), when kFlushBytes are buffered, or
+// kFlushDelay after the first unflushed byte (beast's own control frames: pong, close). One real
+// write is in flight at a time; frames stay whole and in order (each append and each beast write
+// is whole frames, all on the server's one thread). The buffered bytes count
 // against the connection's send-buffer limit (WsSession::send), so it is bounded like the queue.
 class CoalescingStream {
   static constexpr std::size_t kFlushBytes = 256 * 1024;
@@ -128,6 +129,15 @@ class CoalescingStream {
 
   /// Starts writing what is buffered (the connection's queue is empty: the burst is complete).
   void flush() { kick(st_); }
+  /// Buffers bytes that are already whole WebSocket frames (WsSession::write); false once the
+  /// connection failed.
+  bool append(const std::string& bytes) {
+    if (st_->error || !st_->next) return false;
+    st_->pending += bytes;
+    if (st_->pending.size() >= kFlushBytes) kick(st_);
+    else arm(st_);
+    return true;
+  }
   /// Calls `f` once everything buffered was written (or the connection failed).
   void when_flushed(std::function<void()> f) {
     if (!st_->writing && st_->pending.empty()) return f();
@@ -195,29 +205,28 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     });
   }
 
-  /// Queues a frame; false (and counted) if it would exceed the send-buffer limit. `force`
+  /// Queues a message; false (and counted) if it would exceed the send-buffer limit. `force`
   /// bypasses the limit (small control messages: status, advertise).
-  bool send(std::shared_ptr<const std::string> data, bool binary, bool force = false) {
-    if (!open_) return false;
-    if (!force && queued_ + ws_.next_layer().buffered() + data->size() > limit_) {
-      ++dropped_;
-      dropped_bytes_ += data->size();
-      return false;
-    }
-    queued_ += data->size();
-    q_.push_back({std::move(data), binary});
-    if (q_.size() == 1) write();
-    return true;
+  bool send(const std::shared_ptr<const std::string>& data, bool binary, bool force = false) {
+    return frame({}, *data, binary, force);
+  }
+  /// A Foxglove messageData message (foxglove::message_data's bytes), framed in place: no copy of
+  /// the payload but the one into the burst.
+  bool send_message_data(std::uint32_t sub, std::uint64_t t_ns, std::string_view payload) {
+    char head[foxglove::kMessageDataHeader];
+    foxglove::message_data_header(sub, t_ns, head);
+    return frame(std::string_view(head, sizeof head), payload, true, false);
   }
   void close() {
     if (!open_) return;
+    write();  // what is queued goes before the close frame
     open_ = false;
     ws_.async_close(websocket::close_code::going_away, [self = shared_from_this()](beast::error_code) {});
   }
   bool open() const { return open_; }
   std::uint64_t dropped() const { return dropped_; }
   std::uint64_t dropped_bytes() const { return dropped_bytes_; }
-  std::size_t queued() const { return queued_; }
+  std::size_t queued() const { return burst_.size(); }
   // per-connection protocol state
   std::map<std::uint32_t, std::uint32_t> subs;  ///< Foxglove: subscription id → channel id
   std::uint64_t reported_dropped = 0;
@@ -225,23 +234,50 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   std::uint64_t sent = 0;
 
  private:
-  struct Out {
-    std::shared_ptr<const std::string> data;
-    bool binary;
-  };
+  /// Each message is one frame of its own, framed here (RFC 6455 §5.2: FIN set, opcode text or
+  /// binary, unmasked as a server's frames are, no extension negotiated) into the burst, which
+  /// write() hands to the coalescing layer in one piece once the current handler (a tick's drain)
+  /// is done: one beast write operation per message (its handlers, a post and a queued copy per
+  /// frame) was the server thread's largest cost with a Foxglove client on every channel (~5 000
+  /// messages a second). Beast's own frames (pong, close) go through the same layer between whole
+  /// bursts, so frames never interleave.
+  bool frame(std::string_view head, std::string_view body, bool binary, bool force) {
+    if (!open_) return false;
+    const std::size_t n = head.size() + body.size();
+    if (!force && burst_.size() + ws_.next_layer().buffered() + n > limit_) {
+      ++dropped_;
+      dropped_bytes_ += n;
+      return false;
+    }
+    const bool first = burst_.empty();
+    append_frame_header(burst_, n, binary);
+    burst_.append(head);
+    burst_.append(body);
+    ++sent;
+    if (first) net::post(ws_.get_executor(), [self = shared_from_this()] { self->write(); });
+    return true;
+  }
   void write() {
-    ws_.binary(q_.front().binary);
-    ws_.async_write(net::buffer(*q_.front().data), [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      self->queued_ -= self->q_.front().data->size();
-      self->q_.pop_front();
-      ++self->sent;
-      if (ec) {
-        self->open_ = false;
-        return;
-      }
-      if (!self->q_.empty()) self->write();
-      else self->ws_.next_layer().flush();  // the burst is complete: one write for all of it
-    });
+    if (burst_.empty()) return;
+    if (!open_ || !ws_.next_layer().append(burst_)) {
+      open_ = false;
+      burst_.clear();
+      return;
+    }
+    burst_.clear();
+    ws_.next_layer().flush();  // the burst is complete: one write for all of it
+  }
+  static void append_frame_header(std::string& out, std::uint64_t n, bool binary) {
+    out.push_back(static_cast<char>(0x80 | (binary ? 0x2 : 0x1)));
+    if (n < 126) {
+      out.push_back(static_cast<char>(n));
+    } else if (n <= 0xFFFF) {
+      out.push_back(static_cast<char>(126));
+      for (int shift = 8; shift >= 0; shift -= 8) out.push_back(static_cast<char>((n >> shift) & 0xFF));
+    } else {
+      out.push_back(static_cast<char>(127));
+      for (int shift = 56; shift >= 0; shift -= 8) out.push_back(static_cast<char>((n >> shift) & 0xFF));
+    }
   }
   void read() {
     ws_.async_read(in_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
@@ -257,8 +293,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
   websocket::stream<CoalescingStream> ws_;
   beast::flat_buffer in_;
-  std::deque<Out> q_;
-  std::size_t queued_ = 0, limit_;
+  std::string burst_;  ///< frames not yet handed to the coalescing layer
+  std::size_t limit_;
   std::uint64_t dropped_ = 0, dropped_bytes_ = 0;
   bool open_ = false;
   TextHandler on_text_;
@@ -472,7 +508,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
               s.subs[id] = ch;
               // a late subscriber first gets what a transient-local DDS reader would
               if (const auto l = latched.find(ch); l != latched.end())
-                for (const Pending& p : l->second) s.send(std::make_shared<std::string>(foxglove::message_data(id, p.t_ns, p.json)), true);
+                for (const Pending& p : l->second) s.send_message_data(id, p.t_ns, p.json);
             }
           } else if (op.unsubscribe) {
             for (auto id : op.unsubscribe->ids) s.subs.erase(id);
@@ -544,7 +580,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
       }
       for (auto& s : fox)
         for (const auto& [sub, ch] : s->subs)
-          if (ch == p.channel) s->send(std::make_shared<std::string>(foxglove::message_data(sub, p.t_ns, p.json)), true);
+          if (ch == p.channel) s->send_message_data(sub, p.t_ns, p.json);
     }
     // a slow client hears about its losses, at most once a second
     for (auto& s : fox)
