@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# tests/node/bench_monitoring.sh BIN_DIR [DURATION_S] — the §6 costs of watching and recording, in
-# one command (prints; asserts nothing). Run it inside a network namespace of its own (it opens DDS
+# tests/node/bench_monitoring.sh BIN_DIR [DURATION_S] [EXPERIMENT] — the §6 costs of watching and
+# recording, in one command (prints; asserts nothing). Run it inside a network namespace of its own (it opens DDS
 # sockets) and under the loopback guard (docs/DDS.md), e.g.
 #   tests/node/bench_monitoring.sh build/bin 60        (~2.5 min: two runs of DURATION_S, 60 default)
-# Two realtime case-ii runs of DURATION_S: one with nothing attached, one with `dcalnet record` +
-# `dcalnet watch` + one headless Chromium page + one Foxglove client on every channel. Prints:
+# Two realtime runs of DURATION_S of EXPERIMENT (default deploy/experiments/realtime-case2-dcal.yaml;
+# another file, e.g. one whose transport profile sets telemetry_batch_ms: 0, compares a setting):
+# one with nothing attached, one with `dcalnet record` + `dcalnet watch` + one headless Chromium
+# page + one Foxglove client on every channel. Prints:
 #   - recorder and watcher CPU: utime+stime over the attached run's wall time, % of one core (/proc)
 #   - the page's sample-to-screen delay p50/p90/p99/max (ms: the newest drawn state's write stamp →
 #     its draw, same host clock; draws until the attached run's launcher exits) and the Foxglove
@@ -18,7 +20,8 @@ set -euo pipefail
 bin="$(cd "$1" && pwd)"
 dur="${2:-60}"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-exp="$here/../../deploy/experiments/realtime-case2-dcal.yaml"
+exp="${3:-$here/../../deploy/experiments/realtime-case2-dcal.yaml}"
+[ -f "$exp" ] || { echo "bench_monitoring.sh: no experiment file '$exp'" >&2; exit 2; }
 d="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$d"' EXIT
 cpu() { awk '{print $14 + $15}' "/proc/$1/stat"; }  # clock ticks
