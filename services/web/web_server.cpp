@@ -119,8 +119,7 @@ class CoalescingStream {
               st_->pending.append(static_cast<const char*>(cb.data()), cb.size());
               n += cb.size();
             }
-            if (st_->pending.size() >= kFlushBytes) kick(st_);
-            else arm(st_);
+            buffered_more(st_);
           }
           net::post(get_executor(), beast::bind_front_handler(std::move(handler), ec, n));
         },
@@ -134,8 +133,7 @@ class CoalescingStream {
   bool append(const std::string& bytes) {
     if (st_->error || !st_->next) return false;
     st_->pending += bytes;
-    if (st_->pending.size() >= kFlushBytes) kick(st_);
-    else arm(st_);
+    buffered_more(st_);
     return true;
   }
   /// Calls `f` once everything buffered was written (or the connection failed).
@@ -146,6 +144,11 @@ class CoalescingStream {
   }
 
  private:
+  /// Bytes were added to `pending`: write now if that is a lot, else within kFlushDelay.
+  static void buffered_more(const std::shared_ptr<State>& st) {
+    if (st->pending.size() >= kFlushBytes) kick(st);
+    else arm(st);
+  }
   static void arm(const std::shared_ptr<State>& st) {
     if (st->timer_armed) return;
     st->timer_armed = true;
@@ -207,9 +210,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   /// Queues a message; false (and counted) if it would exceed the send-buffer limit. `force`
   /// bypasses the limit (small control messages: status, advertise).
-  bool send(const std::shared_ptr<const std::string>& data, bool binary, bool force = false) {
-    return frame({}, *data, binary, force);
-  }
+  bool send(std::string_view data, bool binary, bool force = false) { return frame({}, data, binary, force); }
   /// A Foxglove messageData message (foxglove::message_data's bytes), framed in place: no copy of
   /// the payload but the one into the burst.
   bool send_message_data(std::uint32_t sub, std::uint64_t t_ns, std::string_view payload) {
@@ -226,7 +227,6 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   bool open() const { return open_; }
   std::uint64_t dropped() const { return dropped_; }
   std::uint64_t dropped_bytes() const { return dropped_bytes_; }
-  std::size_t queued() const { return burst_.size(); }
   // per-connection protocol state
   std::map<std::uint32_t, std::uint32_t> subs;  ///< Foxglove: subscription id → channel id
   std::uint64_t reported_dropped = 0;
@@ -494,15 +494,15 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
     ws->start(
         std::move(req), foxglove::kSubprotocol,
         [this](WsSession& s) {
-          s.send(std::make_shared<std::string>(foxglove::server_info(o.name, std::to_string(::getpid()))), false, true);
-          if (!adv.empty()) s.send(std::make_shared<std::string>(foxglove::advertise(adv)), false, true);
+          s.send(foxglove::server_info(o.name, std::to_string(::getpid())), false, true);
+          if (!adv.empty()) s.send(foxglove::advertise(adv), false, true);
         },
         [this](WsSession& s, const std::string& text) {
           const auto op = foxglove::parse_client(text);
           if (op.subscribe) {
             for (const auto& [id, ch] : op.subscribe->subs) {
               if (!adv.count(ch)) {
-                s.send(std::make_shared<std::string>(foxglove::status(foxglove::StatusLevel::Error, "unknown channel " + std::to_string(ch))), false, true);
+                s.send(foxglove::status(foxglove::StatusLevel::Error, "unknown channel " + std::to_string(ch)), false, true);
                 continue;
               }
               s.subs[id] = ch;
@@ -513,7 +513,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
           } else if (op.unsubscribe) {
             for (auto id : op.unsubscribe->ids) s.subs.erase(id);
           } else {
-            s.send(std::make_shared<std::string>(foxglove::status(foxglove::StatusLevel::Error, op.error)), false, true);
+            s.send(foxglove::status(foxglove::StatusLevel::Error, op.error), false, true);
           }
         });
   }
@@ -530,7 +530,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
           json w = window_json("?from=" + std::to_string(to - 60.0) + "&to=" + std::to_string(to) + "&max=3000");
           json hello = {{"type", "hello"}, {"state", state_json()}, {"window", w},
                         {"fine_width", o.store.fine_width}};
-          s.send(std::make_shared<std::string>(hello.dump()), false, true);
+          s.send(hello.dump(), false, true);
         },
         [](WsSession&, const std::string&) {});  // the page sends nothing that matters (read-only)
   }
@@ -553,7 +553,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
     if (!new_channels.empty()) {
       std::map<std::uint32_t, live::ChannelInfo> fresh;
       for (auto id : new_channels) fresh[id] = adv.at(id);
-      auto msg = std::make_shared<std::string>(foxglove::advertise(fresh));
+      const std::string msg = foxglove::advertise(fresh);
       for (auto& s : fox) s->send(msg, false, true);
     }
     const double now = wall_now();
@@ -586,11 +586,11 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
     for (auto& s : fox)
       if (s->dropped() > s->reported_dropped && now - s->last_report >= 1.0) {
         const std::uint64_t n = s->dropped() - s->reported_dropped;
-        s->send(std::make_shared<std::string>(foxglove::status(
+        s->send(foxglove::status(
                     foxglove::StatusLevel::Warning,
                     std::to_string(n) + " messages dropped: this client reads slower than the data arrives (send buffer limit " +
                         std::to_string(o.client_buffer_bytes) + " bytes; " + std::to_string(s->dropped()) + " dropped in all)",
-                    "dcalnet.dropped")),
+                    "dcalnet.dropped"),
                 false, true);
         s->reported_dropped = s->dropped();
         s->last_report = now;
@@ -669,7 +669,7 @@ struct WebServer::Impl : std::enable_shared_from_this<WebServer::Impl> {
     }
     if (with_state) upd["state"] = std::move(state);
     if (dash.empty()) return;
-    auto msg = std::make_shared<std::string>(upd.dump());
+    const std::string msg = upd.dump();
     // A page that cannot keep up misses this update (counted in the state's dropped_messages).
     for (auto& s : dash) s->send(msg, false);
   }
